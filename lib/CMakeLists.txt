@@ -1,0 +1,35 @@
+# kpam2 libraries, one per part of the paper's Fig. 5, so that a change rebuilds only its part.
+#   kpam2_core   notation, errors, robot model + kinematics, sensing, control, interfaces (Eigen, urdfdom)
+#   kpam2_sim    the Bullet wall: the only target that sees Bullet headers
+#   kpam2_render OSMesa offscreen rendering, meshes through assimp, PNG through OpenCV
+
+add_library(kpam2_core STATIC
+  ${CMAKE_BINARY_DIR}/generated/version.cc
+  common/error.cc
+  robot/robot_model.cc
+  robot/kinematics.cc
+  sensing/wrench.cc
+  sensing/ft_sensor.cc
+  control/velocity_controller.cc
+  control/torque_controller.cc
+  perception/kinematic_tracker.cc
+  agent/agent.cc
+)
+target_include_directories(kpam2_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
+target_compile_definitions(kpam2_core PUBLIC KPAM2_SOURCE_DIR="${KPAM2_SOURCE_DIR}")
+
+add_library(kpam2_sim STATIC
+  sim/world.cc
+  sim/bullet_convert.cc
+  sim/multibody_builder.cc
+)
+target_include_directories(kpam2_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_sim PUBLIC kpam2_core PRIVATE PkgConfig::BULLET)
+
+add_subdirectory(render)
+
+# Glue between the simulator and the renderer.
+add_library(kpam2_viz STATIC viz/world_scene.cc)
+target_include_directories(kpam2_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_viz PUBLIC kpam2_sim kpam2_render)

@@ -1,0 +1,15 @@
+#include "agent/agent.h"
+
+#include "sensing/wrench.h"
+
+namespace kpam2 {
+
+KeypointCommand ToWorld(const Isometry3& X_WN, const KeypointCommand& c) {
+  KeypointCommand out = c;
+  out.V_WK_W = ReExpress(X_WN.linear(), c.V_WK_W);
+  out.F_K_W = ReExpress(X_WN.linear(), c.F_K_W);
+  out.X_WK_ref = X_WN * c.X_WK_ref;
+  return out;
+}
+
+}  // namespace kpam2

@@ -1,0 +1,37 @@
+// The paper's second interface (Fig. 5, Sec. II-B, II-D): an agent maps oriented keypoints and
+// the wrench at a keypoint, all expressed in the nominal frame N, to a keypoint twist or wrench
+// in N. The runner re-expresses inputs from W to N and outputs from N back to W, so a rigid
+// re-placement of the task is transparent to the agent.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/notation.h"
+#include "control/joint_controller.h"
+
+namespace kpam2 {
+
+struct AgentInput {
+  double time_s = 0;
+  std::vector<OrientedKeypoint> keypoints_N;  // X_NK of each perceived keypoint
+  Vector6 F_K_K = Vector6::Zero();            // wrench at the primary keypoint, in K
+};
+
+struct AgentOutput {
+  KeypointCommand command_N;  // twist/wrench (and impedance reference) expressed in N
+  bool done = false;          // the agent considers the task finished
+  std::string phase;          // for logs: the agent's current phase
+};
+
+class Agent {
+ public:
+  virtual ~Agent() = default;
+  // Called once per control step. Agents are per-trial objects and may keep phase state.
+  virtual AgentOutput Step(const AgentInput& input) = 0;
+};
+
+// Re-expresses an agent's command from N to W given X_WN.
+KeypointCommand ToWorld(const Isometry3& X_WN, const KeypointCommand& command_N);
+
+}  // namespace kpam2

@@ -1,0 +1,34 @@
+// Two kinds of checks (STYLE.md): InputError for bad user input (scenario, URDF, mesh, command
+// line) — the CLI turns it into a message and exit code 2 — and KPAM2_DEMAND for broken internal
+// invariants, which aborts.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace kpam2 {
+
+// Bad user input. `file` is the offending file (may be empty for command-line input) and
+// `where` locates the bad field inside it: a JSON pointer for JSON, an element path for XML.
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string file, std::string where, std::string what);
+  const std::string& file() const { return file_; }
+  const std::string& where() const { return where_; }
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string file_;
+  std::string where_;
+  std::string detail_;
+};
+
+[[noreturn]] void AbortInvariant(const char* condition, const char* file, int line, const std::string& message);
+
+}  // namespace kpam2
+
+// Aborts with a message when an internal invariant is broken (never for bad user input).
+#define KPAM2_DEMAND(cond, msg)                                        \
+  do {                                                                 \
+    if (!(cond)) ::kpam2::AbortInvariant(#cond, __FILE__, __LINE__, (msg)); \
+  } while (0)

@@ -1,0 +1,13 @@
+# kpam2_render: OSMesa offscreen rendering (RGB, metric depth, segmentation), meshes through
+# assimp, PNG through OpenCV. GL comes from libOSMesa itself (it exports the GL symbols); do not
+# link libGL as well. The public header renderer.h holds cv::Mat by value, so opencv_core is a
+# PUBLIC dependency; GL, assimp and the other OpenCV modules stay private.
+add_library(kpam2_render STATIC
+  mesh.cc
+  renderer.cc
+)
+target_include_directories(kpam2_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(kpam2_render
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE PkgConfig::OSMESA assimp::assimp ${OpenCV_LIBS}
+)

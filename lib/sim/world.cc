@@ -1,0 +1,464 @@
+#include "sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <BulletCollision/CollisionDispatch/btManifoldResult.h>
+#include <BulletDynamics/Dynamics/btRigidBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include "common/error.h"
+#include "robot/kinematics.h"
+#include "sim/bullet_convert.h"
+#include "sim/multibody_builder.h"
+
+namespace kpam2::sim {
+namespace {
+
+constexpr int kOwnerRobot = 1;
+constexpr int kOwnerBody = 2;
+constexpr int kGroupSolid = 1;
+constexpr int kGroupGhost = 2;
+
+// Bullet multiplies the friction coefficients by default; use 2ab/(a+b) so that equal
+// coefficients give that coefficient. A pure function: safe to install from any thread.
+btScalar CombineFriction(const btCollisionObject* a, const btCollisionObject* b) {
+  const btScalar fa = a->getFriction(), fb = b->getFriction();
+  return (fa + fb) > 0 ? 2 * fa * fb / (fa + fb) : 0;
+}
+
+struct BodyState {
+  BodySpec spec;
+  Isometry3 X_OI = Isometry3::Identity();  // Bullet frame in O
+  std::unique_ptr<btRigidBody> rigid;      // null once attached
+  bool attached = false;
+  int attached_link = -1;
+};
+
+}  // namespace
+
+std::string ToString(DivergenceReason reason) {
+  switch (reason) {
+    case DivergenceReason::kNotFinite: return "not_finite";
+    case DivergenceReason::kSpeed: return "speed";
+    case DivergenceReason::kPenetration: return "penetration";
+  }
+  return "unknown";
+}
+
+struct World::Impl {
+  WorldParams params;
+  RobotModel robot;
+  Isometry3 X_WB;
+  std::string sensor_joint;
+  int sensor_link = -1;
+  double time = 0;
+
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  ShapeStore shapes;
+
+  BuiltMultiBody mb;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;      // per q index (null for none)
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<int> q_bt_link;                                      // q index → Bullet link
+  std::vector<BodyState> bodies;
+
+  std::vector<JointMode> modes;
+  VectorX command;
+
+  // Tool-subtree bookkeeping for the sensor.
+  std::vector<int> tool_links;          // model links below the sensor, with mass
+  std::vector<Vector6> tool_V_prev;     // V_WCm_W of each at the previous step
+  bool have_prev = false;
+  Vector6 F_S_S = Vector6::Zero();
+  double max_penetration = 0;
+
+  Impl(const RobotModel& r, const Isometry3& X, const WorldParams& p, const std::string& sj)
+      : params(p), robot(r), X_WB(X), sensor_joint(sj) {
+    gCalculateCombinedFrictionCallback = &CombineFriction;
+    world = std::make_unique<btMultiBodyDynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
+    world->setGravity(ToBt(params.gravity_W));
+    btContactSolverInfo& info = world->getSolverInfo();
+    info.m_numIterations = params.solver_iterations;
+    info.m_linearSlop = params.contact_slop_m;
+    info.m_erp2 = params.contact_erp;
+    info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+    info.m_timeStep = params.time_step_s;
+    modes.assign(robot.num_positions(), JointMode::kPosition);
+    command = VectorX::Zero(robot.num_positions());
+    BuildRobot(VectorX::Zero(robot.num_positions()), VectorX::Zero(robot.num_positions()));
+  }
+
+  ~Impl() {
+    TearDownRobot();
+    for (auto& b : bodies)
+      if (b.rigid) world->removeRigidBody(b.rigid.get());
+  }
+
+  void TearDownRobot() {
+    if (!mb.body) return;
+    for (auto& m : motors)
+      if (m) world->removeMultiBodyConstraint(m.get());
+    for (auto& l : limits)
+      if (l) world->removeMultiBodyConstraint(l.get());
+    for (auto& c : colliders) world->removeCollisionObject(c.get());
+    world->removeMultiBody(mb.body.get());
+    motors.clear();
+    limits.clear();
+    colliders.clear();
+    mb.body.reset();
+  }
+
+  void AddCollider(int bt_link, int model_link) {
+    const Link& l = robot.links()[model_link];
+    auto col = std::make_unique<btMultiBodyLinkCollider>(mb.body.get(), bt_link);
+    btCollisionShape* shape = shapes.MakeCompound(l.collision, mb.X_LI[model_link].inverse());
+    const bool ghost = shape == nullptr;
+    if (ghost) shape = shapes.MakeDummy();  // a link without a collider loses its motor
+    col->setCollisionShape(shape);
+    double mu = params.robot_friction;
+    for (const auto& b : bodies)
+      if (b.attached && b.attached_link == model_link) mu = b.spec.friction;
+    col->setFriction(mu);
+    col->setRestitution(0);
+    col->setUserIndex(kOwnerRobot);
+    col->setUserIndex2(model_link);
+    world->addCollisionObject(col.get(), ghost ? kGroupGhost : kGroupSolid, ghost ? 0 : kGroupSolid);
+    if (bt_link < 0)
+      mb.body->setBaseCollider(col.get());
+    else
+      mb.body->getLink(bt_link).m_collider = col.get();
+    colliders.push_back(std::move(col));
+  }
+
+  void BuildRobot(const VectorX& q, const VectorX& v) {
+    TearDownRobot();
+    mb = BuildMultiBody(robot, X_WB);
+    world->addMultiBody(mb.body.get());
+    AddCollider(-1, 0);
+    for (size_t k = 0; k < mb.model_link.size(); ++k) AddCollider(static_cast<int>(k), mb.model_link[k]);
+    const auto& links = robot.links();
+    q_bt_link.assign(robot.num_positions(), -1);
+    motors.clear();
+    motors.resize(robot.num_positions());
+    limits.clear();
+    for (size_t i = 0; i < links.size(); ++i) {
+      const Link& l = links[i];
+      if (l.q_index < 0) continue;
+      const int bt = mb.bt_link[i];
+      q_bt_link[l.q_index] = bt;
+      motors[l.q_index] = std::make_unique<btMultiBodyJointMotor>(mb.body.get(), bt, 0.0, 0.0);
+      world->addMultiBodyConstraint(motors[l.q_index].get());
+      if (l.q_upper - l.q_lower < 1e6) {
+        limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(mb.body.get(), bt, l.q_lower, l.q_upper));
+        world->addMultiBodyConstraint(limits.back().get());
+      }
+    }
+    sensor_link = robot.ChildLinkOfJoint(sensor_joint);
+    tool_links.clear();
+    for (size_t i = 0; i < links.size(); ++i)
+      if (robot.IsInSubtree(static_cast<int>(i), sensor_link) && links[i].inertia.mass > 0)
+        tool_links.push_back(static_cast<int>(i));
+    tool_V_prev.assign(tool_links.size(), Vector6::Zero());
+    have_prev = false;
+    SetState(q, v);
+  }
+
+  void SetState(const VectorX& q, const VectorX& v) {
+    for (int i = 0; i < robot.num_positions(); ++i) {
+      mb.body->setJointPos(q_bt_link[i], q[i]);
+      mb.body->setJointVel(q_bt_link[i], v[i]);
+    }
+    btAlignedObjectArray<btQuaternion> w2l;
+    btAlignedObjectArray<btVector3> origin;
+    mb.body->forwardKinematics(w2l, origin);
+    mb.body->updateCollisionObjectWorldTransforms(w2l, origin);
+    have_prev = false;
+  }
+
+  VectorX Q() const {
+    VectorX q(robot.num_positions());
+    for (int i = 0; i < robot.num_positions(); ++i) q[i] = mb.body->getJointPos(q_bt_link[i]);
+    return q;
+  }
+  VectorX V() const {
+    VectorX v(robot.num_positions());
+    for (int i = 0; i < robot.num_positions(); ++i) v[i] = mb.body->getJointVel(q_bt_link[i]);
+    return v;
+  }
+
+  void ApplyCommands() {
+    mb.body->clearForcesAndTorques();
+    const double dt = params.time_step_s;
+    const auto& links = robot.links();
+    for (size_t i = 0; i < links.size(); ++i) {
+      const Link& l = links[i];
+      if (l.q_index < 0) continue;
+      const int qi = l.q_index;
+      btMultiBodyJointMotor* motor = motors[qi].get();
+      const double c = command[qi];
+      switch (modes[qi]) {
+        case JointMode::kTorque:
+          motor->setMaxAppliedImpulse(0);
+          motor->setVelocityTarget(0, 0);
+          mb.body->addJointTorque(q_bt_link[qi], std::clamp(c, -l.effort_max, l.effort_max));
+          break;
+        case JointMode::kVelocity:
+          motor->setMaxAppliedImpulse(l.effort_max * dt);
+          motor->setVelocityTarget(std::clamp(c, -l.v_max, l.v_max), 1.0);
+          break;
+        case JointMode::kPosition: {
+          constexpr double kPositionGain = 20.0;  // 1/s: velocity per unit position error
+          const double q = mb.body->getJointPos(q_bt_link[qi]);
+          motor->setMaxAppliedImpulse(l.effort_max * dt);
+          motor->setVelocityTarget(std::clamp(kPositionGain * (c - q), -l.v_max, l.v_max), 1.0);
+          break;
+        }
+      }
+    }
+  }
+
+  // Spatial velocities of the tool links' centres of mass, from our kinematics and Bullet's q̇.
+  std::vector<Vector6> ToolComVelocities(const std::vector<Isometry3>& X_WL, const VectorX& v) const {
+    std::vector<Vector6> out;
+    out.reserve(tool_links.size());
+    for (int l : tool_links) {
+      const Matrix6X J = CalcFrameJacobian(robot, X_WL, l, robot.links()[l].inertia.p_LCm, Matrix3::Identity());
+      out.push_back(J * v);
+    }
+    return out;
+  }
+
+  void ProcessContactsAndSensor() {
+    const double dt = params.time_step_s;
+    const VectorX q = Q(), v = V();
+    const std::vector<Isometry3> X_WL = CalcLinkPoses(robot, X_WB, q);
+    const Isometry3& X_WS = X_WL[sensor_link];
+    const Vector3 p_WS = X_WS.translation();
+    Vector3 f_W = Vector3::Zero(), tau_W = Vector3::Zero();  // about S, in W
+    max_penetration = 0;
+    const int n = dispatcher.getNumManifolds();
+    for (int m = 0; m < n; ++m) {
+      const btPersistentManifold* man = dispatcher.getManifoldByIndexInternal(m);
+      const btCollisionObject* a = man->getBody0();
+      const btCollisionObject* b = man->getBody1();
+      const bool a_tool = a->getUserIndex() == kOwnerRobot && robot.IsInSubtree(a->getUserIndex2(), sensor_link);
+      const bool b_tool = b->getUserIndex() == kOwnerRobot && robot.IsInSubtree(b->getUserIndex2(), sensor_link);
+      for (int j = 0; j < man->getNumContacts(); ++j) {
+        const btManifoldPoint& pt = man->getContactPoint(j);
+        max_penetration = std::max(max_penetration, -static_cast<double>(pt.getDistance()));
+        if (a_tool == b_tool) continue;
+        // Impulse applied to body 0 (a).
+        const Vector3 imp_a = FromBt(pt.m_normalWorldOnB * pt.m_appliedImpulse +
+                                     pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                                     pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2);
+        const Vector3 f_on_tool = (a_tool ? imp_a : Vector3(-imp_a)) / dt;
+        const Vector3 p = FromBt(a_tool ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+        f_W += f_on_tool;
+        tau_W += (p - p_WS).cross(f_on_tool);
+      }
+    }
+    // Gravity minus inertial forces of each tool link.
+    const std::vector<Vector6> V_now = ToolComVelocities(X_WL, v);
+    for (size_t k = 0; k < tool_links.size(); ++k) {
+      const Link& l = robot.links()[tool_links[k]];
+      const Vector3 p_WCm = X_WL[tool_links[k]] * l.inertia.p_LCm;
+      const Matrix3 R = X_WL[tool_links[k]].linear();
+      const Matrix3 I_W = R * l.inertia.I_Cm_L * R.transpose();
+      Vector6 A = Vector6::Zero();
+      if (have_prev) A = (V_now[k] - tool_V_prev[k]) / dt;
+      const Vector3 w = Angular(V_now[k]);
+      const Vector3 f = l.inertia.mass * (params.gravity_W - Linear(A));
+      f_W += f;
+      tau_W += (p_WCm - p_WS).cross(f) - (I_W * Angular(A) + w.cross(I_W * w));
+    }
+    tool_V_prev = V_now;
+    have_prev = true;
+    const Matrix3 R_SW = X_WS.linear().transpose();
+    F_S_S = Spatial(R_SW * tau_W, R_SW * f_W);
+  }
+
+  void CheckDivergence() const {
+    const VectorX q = Q(), v = V();
+    if (!q.allFinite() || !v.allFinite())
+      throw SimulationDiverged(DivergenceReason::kNotFinite, "robot state is not finite");
+    const VectorX vmax = robot.VelocityLimit();
+    for (int i = 0; i < v.size(); ++i)
+      if (std::abs(v[i]) > 10 * vmax[i] + 1.0)
+        throw SimulationDiverged(DivergenceReason::kSpeed, "joint " + std::to_string(i) + " velocity exploded");
+    for (const auto& b : bodies) {
+      if (!b.rigid) continue;
+      const Vector3 vel = FromBt(b.rigid->getLinearVelocity());
+      const Vector3 p = FromBt(b.rigid->getWorldTransform().getOrigin());
+      if (!vel.allFinite() || !p.allFinite())
+        throw SimulationDiverged(DivergenceReason::kNotFinite, "body " + b.spec.name + " state is not finite");
+      if (vel.norm() > params.max_link_speed_mps)
+        throw SimulationDiverged(DivergenceReason::kSpeed, "body " + b.spec.name + " speed exploded");
+    }
+    if (max_penetration > params.max_penetration_m)
+      throw SimulationDiverged(DivergenceReason::kPenetration,
+                               "interpenetration " + std::to_string(max_penetration * 1e3) + " mm");
+  }
+};
+
+World::World(const RobotModel& robot, const Isometry3& X_WB, const WorldParams& params, const std::string& sensor_joint)
+    : impl_(std::make_unique<Impl>(robot, X_WB, params, sensor_joint)) {}
+
+World::~World() = default;
+
+int World::AddBody(const BodySpec& spec) {
+  Impl& s = *impl_;
+  BodyState b;
+  b.spec = spec;
+  const double mass = spec.inertia.mass;
+  Vector3 moments = Vector3::Zero();
+  if (mass > 0)
+    CalcPrincipalFrame(spec.inertia, &b.X_OI, &moments);
+  else if (spec.collision.size() == 1)
+    b.X_OI = spec.collision[0].X_LG;  // static: place Bullet's frame on the single primitive
+  btCollisionShape* shape = s.shapes.MakeCompound(spec.collision, b.X_OI.inverse());
+  if (!shape) throw std::invalid_argument("body " + spec.name + " has no collision geometry");
+  btRigidBody::btRigidBodyConstructionInfo ci(mass, nullptr, shape, ToBt(moments));
+  ci.m_startWorldTransform = ToBt(spec.X_WO * b.X_OI);
+  ci.m_friction = spec.friction;
+  ci.m_restitution = 0;
+  ci.m_linearDamping = 0;
+  ci.m_angularDamping = 0;
+  b.rigid = std::make_unique<btRigidBody>(ci);
+  b.rigid->setActivationState(DISABLE_DEACTIVATION);
+  b.rigid->setUserIndex(kOwnerBody);
+  b.rigid->setUserIndex2(static_cast<int>(s.bodies.size()));
+  s.world->addRigidBody(b.rigid.get(), kGroupSolid, kGroupSolid);
+  s.bodies.push_back(std::move(b));
+  return static_cast<int>(s.bodies.size()) - 1;
+}
+
+void World::AttachBody(int body, const std::string& parent_link, const Isometry3& X_PO) {
+  Impl& s = *impl_;
+  BodyState& b = s.bodies.at(body);
+  KPAM2_DEMAND(!b.attached, "body attached twice: " + b.spec.name);
+  const VectorX q = s.Q(), v = s.V();
+  s.world->removeRigidBody(b.rigid.get());
+  b.rigid.reset();
+  s.robot = s.robot.WithAttachedBody(parent_link, b.spec.name, X_PO, b.spec.inertia, b.spec.collision, b.spec.visual);
+  b.attached = true;
+  b.attached_link = s.robot.LinkIndex(b.spec.name);
+  s.BuildRobot(q, v);
+}
+
+const RobotModel& World::robot() const { return impl_->robot; }
+const Isometry3& World::X_WB() const { return impl_->X_WB; }
+const WorldParams& World::params() const { return impl_->params; }
+
+void World::SetRobotState(const VectorX& q, const VectorX& v) {
+  KPAM2_DEMAND(q.size() == impl_->robot.num_positions() && v.size() == q.size(), "state size");
+  impl_->SetState(q, v);
+}
+
+void World::SetJointModes(const std::vector<JointMode>& modes) {
+  KPAM2_DEMAND(static_cast<int>(modes.size()) == impl_->robot.num_positions(), "modes size");
+  impl_->modes = modes;
+}
+
+void World::SetJointCommand(const VectorX& command) {
+  KPAM2_DEMAND(command.size() == impl_->robot.num_positions(), "command size");
+  impl_->command = command;
+}
+
+void World::SetBodyPose(int body, const Isometry3& X_WO) {
+  BodyState& b = impl_->bodies.at(body);
+  KPAM2_DEMAND(b.rigid != nullptr, "cannot place an attached body");
+  b.rigid->setWorldTransform(ToBt(X_WO * b.X_OI));
+  b.rigid->setLinearVelocity(btVector3(0, 0, 0));
+  b.rigid->setAngularVelocity(btVector3(0, 0, 0));
+}
+
+void World::Step() {
+  Impl& s = *impl_;
+  s.ApplyCommands();
+  s.world->stepSimulation(s.params.time_step_s, 0, s.params.time_step_s);
+  s.time += s.params.time_step_s;
+  s.ProcessContactsAndSensor();
+  s.CheckDivergence();
+}
+
+double World::time_s() const { return impl_->time; }
+VectorX World::q() const { return impl_->Q(); }
+VectorX World::v() const { return impl_->V(); }
+
+Isometry3 World::CalcLinkPoseFromSim(int link) const {
+  const Impl& s = *impl_;
+  const auto& links = s.robot.links();
+  const int bt = s.mb.bt_link.at(link);
+  if (bt == -2) {  // a pure frame: its parent's pose times the fixed joint
+    return CalcLinkPoseFromSim(links[link].parent) * links[link].X_PJ;
+  }
+  const btTransform X_WI = bt == -1 ? s.mb.body->getBaseWorldTransform() : s.mb.body->getLink(bt).m_cachedWorldTransform;
+  return FromBt(X_WI) * s.mb.X_LI[link].inverse();
+}
+
+Isometry3 World::BodyPose(int body) const {
+  const Impl& s = *impl_;
+  const BodyState& b = s.bodies.at(body);
+  if (b.attached) return CalcLinkPoseFromSim(b.attached_link);
+  return FromBt(b.rigid->getWorldTransform()) * b.X_OI.inverse();
+}
+
+Vector6 World::BodyVelocity(int body) const {
+  const BodyState& b = impl_->bodies.at(body);
+  if (b.attached) {
+    const auto X_WL = CalcLinkPoses(impl_->robot, impl_->X_WB, impl_->Q());
+    return CalcFrameJacobian(impl_->robot, X_WL, b.attached_link, Vector3::Zero(), Matrix3::Identity()) * impl_->V();
+  }
+  const Vector3 w = FromBt(b.rigid->getAngularVelocity());
+  const Vector3 v_com = FromBt(b.rigid->getLinearVelocity());
+  const Vector3 p_W_com_to_origin = BodyPose(body).translation() - FromBt(b.rigid->getWorldTransform().getOrigin());
+  return Spatial(w, v_com + w.cross(p_W_com_to_origin));
+}
+
+const std::string& World::BodyName(int body) const { return impl_->bodies.at(body).spec.name; }
+const BodySpec& World::BodySpecOf(int body) const { return impl_->bodies.at(body).spec; }
+int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
+bool World::IsAttached(int body) const { return impl_->bodies.at(body).attached; }
+Vector6 World::CalcSensorWrench() const { return impl_->F_S_S; }
+int World::sensor_link() const { return impl_->sensor_link; }
+double World::last_max_penetration_m() const { return impl_->max_penetration; }
+
+std::vector<Contact> World::Contacts() const {
+  const Impl& s = *impl_;
+  auto name_of = [&](const btCollisionObject* o) -> std::string {
+    if (o->getUserIndex() == kOwnerRobot) return s.robot.links()[o->getUserIndex2()].name;
+    return s.bodies[o->getUserIndex2()].spec.name;
+  };
+  std::vector<Contact> out;
+  const int n = s.dispatcher.getNumManifolds();
+  for (int m = 0; m < n; ++m) {
+    const btPersistentManifold* man = s.dispatcher.getManifoldByIndexInternal(m);
+    for (int j = 0; j < man->getNumContacts(); ++j) {
+      const btManifoldPoint& pt = man->getContactPoint(j);
+      Contact c;
+      c.body_a = name_of(man->getBody0());
+      c.body_b = name_of(man->getBody1());
+      c.p_W = FromBt(pt.getPositionWorldOnB());
+      c.n_W = FromBt(pt.m_normalWorldOnB);
+      c.distance_m = pt.getDistance();
+      c.normal_force_N = pt.m_appliedImpulse / s.params.time_step_s;
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+}  // namespace kpam2::sim

@@ -1,0 +1,121 @@
+// The simulation wall (paper Fig. 5, bottom box): a Bullet btMultiBody world holding the arm
+// (from a RobotModel, with any attached bodies), static fixtures and free objects. Only lib/sim/
+// includes Bullet; this header speaks Eigen and SI units. One World per trial, nothing shared.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/joint_mode.h"
+#include "common/notation.h"
+#include "robot/robot_model.h"
+
+namespace kpam2::sim {
+
+struct WorldParams {
+  double time_step_s = 1e-3;        // fixed step (s)
+  int solver_iterations = 20;       // sequential-impulse iterations per step
+  double contact_slop_m = 2e-6;     // allowed penetration before the solver pushes back (m)
+  double contact_erp = 0.2;         // error reduction of contact constraints (erp2), 0..1
+  Vector3 gravity_W{0, 0, -9.81};   // m/s²
+  double robot_friction = 0.8;      // friction coefficient of robot links (gripper pads, arm)
+  // Divergence bounds: a step that leaves them throws SimulationDiverged.
+  double max_link_speed_mps = 20.0;   // any body point speed proxy: link/body COM speed (m/s)
+  double max_penetration_m = 0.01;    // deepest contact penetration allowed (m)
+};
+
+
+// A rigid body that is not part of the robot: a static fixture (mass 0) or a free object.
+struct BodySpec {
+  std::string name;
+  std::vector<Geometry> collision;   // convex primitives in the body frame O (boxes, cylinders, spheres)
+  std::vector<Geometry> visual;      // render geometry in O (may be meshes)
+  SpatialInertia inertia;            // mass 0 → static; p_LCm, I_Cm_L in O
+  Isometry3 X_WO = Isometry3::Identity();
+  double friction = 0.3;             // coefficient; combined with the other body's as 2ab/(a+b)
+};
+
+struct Contact {
+  std::string body_a;     // robot link name or body name
+  std::string body_b;
+  Vector3 p_W;            // contact point on b (m)
+  Vector3 n_W;            // unit normal, pointing from b towards a
+  double distance_m;      // signed distance; negative = interpenetration
+  double normal_force_N;  // normal impulse / dt of the last step, ≥ 0
+};
+
+enum class DivergenceReason { kNotFinite, kSpeed, kPenetration };
+std::string ToString(DivergenceReason reason);
+
+class SimulationDiverged : public std::runtime_error {
+ public:
+  SimulationDiverged(DivergenceReason reason, const std::string& what)
+      : std::runtime_error(what), reason_(reason) {}
+  DivergenceReason reason() const { return reason_; }
+
+ private:
+  DivergenceReason reason_;
+};
+
+class World {
+ public:
+  // Builds the world: table-less (add fixtures with AddBody), the arm's base at X_WB, q = 0.
+  // `sensor_joint` names the fixed joint across which the wrist F/T sensor measures; the
+  // sensor frame S is that joint's child link frame and the tool side is the child's subtree.
+  World(const RobotModel& robot, const Isometry3& X_WB, const WorldParams& params,
+        const std::string& sensor_joint = ArmFrames{}.sensor_joint);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Adds a fixture or free object; returns its body id (0, 1, …).
+  int AddBody(const BodySpec& spec);
+  // Fixes free body `body` rigidly to robot link `parent_link` at X_PO (paper Sec. II-E object
+  // attachment): the body becomes a link of the robot model, its collision shapes move with it and
+  // its contacts load the wrist sensor. Robot state and joint modes are preserved.
+  void AttachBody(int body, const std::string& parent_link, const Isometry3& X_PO);
+
+  // The robot model including attached bodies.
+  const RobotModel& robot() const;
+  const Isometry3& X_WB() const;
+  const WorldParams& params() const;
+
+  void SetRobotState(const VectorX& q, const VectorX& v);
+  void SetJointModes(const std::vector<JointMode>& modes);   // size num_positions
+  void SetJointCommand(const VectorX& command);               // interpreted per mode
+  void SetBodyPose(int body, const Isometry3& X_WO);          // free or static body; zero velocity
+
+  // Advances one fixed step. Throws SimulationDiverged (the world is unusable afterwards).
+  void Step();
+
+  double time_s() const;
+  VectorX q() const;
+  VectorX v() const;
+  // Pose of a robot link's frame L as Bullet has it (for checking kinematics against physics).
+  Isometry3 CalcLinkPoseFromSim(int link) const;
+  Isometry3 BodyPose(int body) const;
+  Vector6 BodyVelocity(int body) const;   // V_WO_W [ω; v] of the body origin
+  const std::string& BodyName(int body) const;
+  const BodySpec& BodySpecOf(int body) const;
+  int num_bodies() const;
+  bool IsAttached(int body) const;
+
+  // The ideal wrist wrench F_S_S: [τ; f] the tool side exerts on the sensor, at S, in S, over the
+  // last step: contact forces + gravity − inertial forces of the tool subtree. A 1 kg tool at rest
+  // reads f = m g (pointing down in W).
+  Vector6 CalcSensorWrench() const;
+  int sensor_link() const;
+
+  // Contacts of the last step (robot–body and body–body).
+  std::vector<Contact> Contacts() const;
+  // Deepest interpenetration (m, ≥ 0) seen in the last step.
+  double last_max_penetration_m() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kpam2::sim

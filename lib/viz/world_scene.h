@@ -1,0 +1,35 @@
+// Turns a simulated World into a render Scene: the arm's visual geometry (with attached bodies)
+// and every free or static body, at the poses Bullet has them. Meshes are built once.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "render/renderer.h"
+#include "sim/world.h"
+
+namespace kpam2::viz {
+
+class WorldScene {
+ public:
+  // Builds meshes for everything in `world` now. Bodies added or attached later need a new one.
+  explicit WorldScene(const sim::World& world);
+  // The scene at the world's current state. Segmentation ids: robot links 1000 + link index,
+  // bodies their body id.
+  render::Scene Calc(const sim::World& world) const;
+
+ private:
+  struct Item {
+    int robot_link = -1;   // ≥ 0: a robot link's geometry
+    int body = -1;         // ≥ 0: a free/static body's geometry
+    Isometry3 X_LG;        // geometry in its link/body frame
+    std::shared_ptr<render::TriangleMesh> mesh;
+    Eigen::Vector3f rgb;
+  };
+  std::vector<Item> items_;
+};
+
+// A camera that sees the arm's workspace in front of the base from the front-left, lab style.
+Isometry3 DefaultWorkspaceCamera(const Vector3& p_WTarget);
+
+}  // namespace kpam2::viz

@@ -1,0 +1,29 @@
+include(GoogleTest)
+
+# Tests mirror lib/: one executable per library so that a change relinks only its tests.
+add_executable(core_test
+  robot/robot_model_test.cc
+  robot/kinematics_test.cc
+  sensing/wrench_test.cc
+  sensing/ft_sensor_test.cc
+  control/velocity_controller_test.cc
+  control/torque_controller_test.cc
+  perception/kinematic_tracker_test.cc
+)
+target_link_libraries(core_test PRIVATE kpam2_core GTest::gtest_main)
+target_compile_definitions(core_test PRIVATE KPAM2_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(core_test DISCOVERY_TIMEOUT 60)
+
+add_executable(sim_test
+  sim/bullet_convert_test.cc
+  sim/world_test.cc
+  sim/insertion_test.cc
+  sim/control_in_sim_test.cc
+)
+# The wall's own tests may see Bullet (to check the conversions and the linked precision).
+target_link_libraries(sim_test PRIVATE kpam2_sim PkgConfig::BULLET GTest::gtest_main)
+gtest_discover_tests(sim_test DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+add_subdirectory(render)

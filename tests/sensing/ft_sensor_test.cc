@@ -1,0 +1,54 @@
+#include "sensing/ft_sensor.h"
+
+#include <gtest/gtest.h>
+
+namespace kpam2 {
+namespace {
+
+TEST(FtSensor, BiasNoiseAndFilterBehaveAsConfigured) {
+  FtSensorParams p;
+  p.bias_S << 0, 0, 0, 0.5, 0, 0;
+  p.force_noise_sigma_N = 0.2;
+  p.cutoff_hz = 0;
+  std::mt19937_64 rng(3);
+  FtSensorState state;
+  const Vector6 truth = Spatial(Vector3::Zero(), Vector3(0, 0, -4.905));
+  double sum = 0, sum2 = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const double fz = MeasureWrench(p, truth, 1e-3, rng, state)[5];
+    sum += fz;
+    sum2 += fz * fz;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, -4.905, 0.01);
+  EXPECT_NEAR(sd, 0.2, 0.01);
+  // Bias appears on fx exactly, and a filtered step reaches 63 % after one time constant.
+  FtSensorParams f;
+  f.cutoff_hz = 10;
+  FtSensorState fs;
+  MeasureWrench(f, Vector6::Zero(), 1e-3, rng, fs);
+  const Vector6 step = Spatial(Vector3::Zero(), Vector3(1, 0, 0));
+  Vector6 out;
+  const int tau_steps = static_cast<int>(1.0 / (2 * M_PI * 10) / 1e-3);
+  for (int i = 0; i < tau_steps; ++i) out = MeasureWrench(f, step, 1e-3, rng, fs);
+  EXPECT_NEAR(out[3], 0.63, 0.03);
+  std::mt19937_64 r2(3);
+  FtSensorState s2;
+  FtSensorParams b;
+  b.bias_S = p.bias_S;
+  EXPECT_DOUBLE_EQ(MeasureWrench(b, truth, 1e-3, r2, s2)[3], 0.5);
+}
+
+TEST(FtSensor, SameSeedSameReadings) {
+  FtSensorParams p;
+  p.force_noise_sigma_N = 0.5;
+  p.torque_noise_sigma_Nm = 0.05;
+  std::mt19937_64 a(42), b(42);
+  FtSensorState sa, sb;
+  for (int i = 0; i < 100; ++i)
+    EXPECT_EQ(MeasureWrench(p, Vector6::Zero(), 1e-3, a, sa), MeasureWrench(p, Vector6::Zero(), 1e-3, b, sb));
+}
+
+}  // namespace
+}  // namespace kpam2

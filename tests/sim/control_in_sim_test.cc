@@ -1,0 +1,111 @@
+// The paper's eq. (1) and (2) closing the loop through Bullet.
+#include <gtest/gtest.h>
+
+#include "control/torque_controller.h"
+#include "control/velocity_controller.h"
+#include "sensing/wrench.h"
+#include "sim_fixtures.h"
+
+namespace kpam2::sim {
+namespace {
+
+RobotState Measure(const World& w) {
+  RobotState s;
+  s.q = w.q();
+  s.v = w.v();
+  s.X_WL = CalcLinkPoses(w.robot(), w.X_WB(), s.q);
+  return s;
+}
+
+void Apply(World& w, const JointCommand& c, JointMode others) {
+  std::vector<JointMode> modes(w.robot().num_positions(), others);
+  VectorX cmd = VectorX::Zero(w.robot().num_positions());
+  if (others == JointMode::kPosition) cmd = w.q();
+  for (size_t k = 0; k < c.joints.size(); ++k) {
+    modes[c.joints[k]] = c.mode;
+    cmd[c.joints[k]] = c.values[k];
+  }
+  w.SetJointModes(modes);
+  w.SetJointCommand(cmd);
+}
+
+TEST(ControlInSim, VelocityControllerTracksAKeypointTwist) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  World world(m, Isometry3::Identity(), WorldParams{});
+  const VectorX q0 = testing::ToolDownConfiguration(m, Vector3(0.55, 0.0, 0.45));
+  world.SetRobotState(q0, VectorX::Zero(q0.size()));
+  // A keypoint 12 cm beyond the tool frame, as on a long grasped peg.
+  AttachedFrame K{m.LinkIndex("gripper_tool"), Isometry3::Identity()};
+  K.X_LK.translation() = Vector3(0.01, 0, 0.12);
+  KeypointCommand c;
+  c.V_WK_W = Spatial(Vector3(0, 0, 0.2), Vector3(0.05, -0.03, 0.02));
+  const VelocityController ctrl;
+  const double dt = world.params().time_step_s;
+  const Isometry3 X_WK0 = CalcLinkPoses(m, Isometry3::Identity(), q0)[K.link] * K.X_LK;
+  double worst = 0;
+  const int steps = 1000;
+  for (int i = 0; i < steps; ++i) {
+    const RobotState s = Measure(world);
+    Apply(world, ctrl.Calc(m, s, K, c, dt), JointMode::kPosition);
+    world.Step();
+    if (i > 50) {
+      const RobotState after = Measure(world);
+      const Vector6 V = CalcFrameJacobian(m, after.X_WL, K.link, K.X_LK.translation(), Matrix3::Identity()) * after.v;
+      worst = std::max(worst, (V - c.V_WK_W).norm() / c.V_WK_W.norm());
+    }
+  }
+  EXPECT_LT(worst, 0.02);  // within 2 % of the commanded twist after 50 ms
+  const Isometry3 X_WK = CalcLinkPoses(m, Isometry3::Identity(), world.q())[K.link] * K.X_LK;
+  const Vector3 travelled = X_WK.translation() - X_WK0.translation();
+  EXPECT_LT((travelled - Linear(c.V_WK_W) * steps * dt).norm(), 1e-3);
+}
+
+TEST(ControlInSim, KeypointWrenchAgainstARigidSurfaceGivesThatContactForce) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  World world(m, Isometry3::Identity(), WorldParams{});
+  world.AddBody(testing::Table());
+  // A 0.3 kg peg held 10 cm below the tool frame; its tip starts 2 mm above the table.
+  const double L = 0.10;
+  const VectorX q0 = testing::ToolDownConfiguration(m, Vector3(0.6, 0.1, L + 0.002));
+  world.SetRobotState(q0, VectorX::Zero(q0.size()));
+  Isometry3 X_GP = Isometry3::Identity();
+  X_GP.translation() = Vector3(0, 0, L);  // peg tip frame, z along the tool z (down)
+  X_GP.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();  // tip z out of the tip
+  BodySpec peg = testing::SquarePeg(0.02, L - 0.02, 0.3, Isometry3::Identity());
+  peg.X_WO.translation() = Vector3(3, 3, 3);
+  const int id = world.AddBody(peg);
+  world.AttachBody(id, "gripper_tool", X_GP);
+  const RobotModel& mw = world.robot();
+  const AttachedFrame K{mw.LinkIndex("peg"), Isometry3::Identity()};
+  TorqueControllerParams p;
+  p.translational_stiffness_N_per_m.z() = 0;  // force-controlled along z, stiff elsewhere
+  const TorqueController ctrl(p);
+  KeypointCommand c;
+  c.type = KeypointCommand::Type::kImpedance;
+  c.X_WK_ref = CalcLinkPoses(mw, Isometry3::Identity(), world.q())[K.link];
+  const double push_N = 10.0;
+  c.F_K_W = Spatial(Vector3::Zero(), Vector3(0, 0, -push_N));  // K pushes down on the table
+  double table_force = 0;
+  Vector6 F_K_K_mean = Vector6::Zero();
+  const int steps = 1500, window = 200;
+  for (int i = 0; i < steps; ++i) {
+    Apply(world, ctrl.Calc(mw, Measure(world), K, c, 1e-3), JointMode::kPosition);
+    world.Step();
+    if (i >= steps - window) {
+      for (const Contact& ct : world.Contacts())
+        if ((ct.body_a == "table") != (ct.body_b == "table")) table_force += ct.normal_force_N / window;
+      const auto X_WL = CalcLinkPoses(mw, Isometry3::Identity(), world.q());
+      const Isometry3 X_SK = X_WL[world.sensor_link()].inverse() * X_WL[K.link];
+      F_K_K_mean += ShiftWrenchToFrame(X_SK, world.CalcSensorWrench()) / window;
+    }
+  }
+  EXPECT_NEAR(table_force, push_N, 0.03 * push_N);
+  // The virtual sensor at the tip: the table pushes back along the tip's −z (into the peg)…
+  // plus the weight of everything below the sensor (gripper and peg: nothing tares it), along +z.
+  const double weight = CalcSubtreeMass(mw, world.sensor_link()) * 9.81;
+  EXPECT_NEAR(Linear(F_K_K_mean).z(), -push_N + weight, 0.05 * push_N);
+  EXPECT_LT(Angular(F_K_K_mean).norm(), 0.05);
+}
+
+}  // namespace
+}  // namespace kpam2::sim
