@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include <Eigen/SVD>
+
 #include "robot/kinematics.h"
 
 namespace kpam2 {
@@ -21,7 +23,14 @@ VectorX SolveBoundedDls(const Matrix6X& J, const Vector6& V, double lambda, cons
       if (fixed[i]) residual -= J.col(i) * qd[i];
     Matrix6X Jf(6, free_cols.size());
     for (size_t k = 0; k < free_cols.size(); ++k) Jf.col(k) = J.col(free_cols[k]);
-    const Matrix6 A = Jf * Jf.transpose() + lambda * lambda * Matrix6::Identity();
+    // Damping only where it is needed: λ² fades in as the smallest singular value drops below
+    // kSingularRegion, so away from singularities eq. (1) is solved exactly.
+    constexpr double kSingularRegion = 0.08;
+    const Eigen::JacobiSVD<MatrixX> svd(Jf);
+    const double sigma_min = svd.singularValues().minCoeff();
+    const double ratio = std::min(1.0, sigma_min / kSingularRegion);
+    const double lambda2 = free_cols.size() < 6 ? lambda * lambda : lambda * lambda * (1.0 - ratio * ratio);
+    const Matrix6 A = Jf * Jf.transpose() + std::max(lambda2, 1e-12) * Matrix6::Identity();
     const VectorX x = Jf.transpose() * A.ldlt().solve(residual);
     // Saturate the worst offender and re-solve; stop when everything is inside.
     int worst = -1;

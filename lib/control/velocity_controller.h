@@ -1,6 +1,7 @@
 // Velocity joint control, the paper's eq. (1): q̇ = argmin ‖J_p q̇ − v_p‖² + λ²‖q̇‖² (damped least
-// squares), with joint velocity limits and position limits (as velocity bounds over the control
-// period) enforced by saturating joints and re-solving with the rest.
+// squares, the damping fading in near singularities only), with joint velocity limits and position
+// limits (as velocity bounds over a short horizon) enforced by saturating joints and re-solving
+// with the rest.
 #pragma once
 
 #include "control/joint_controller.h"

@@ -79,6 +79,7 @@ TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size) {
       AddTriangle(&mesh, i0, i2, i3);
     }
   }
+  mesh.closed = true;
   return mesh;
 }
 
@@ -123,6 +124,7 @@ TriangleMesh MakeCylinderMesh(double radius, double length, int segments) {
       }
     }
   }
+  mesh.closed = true;
   return mesh;
 }
 
@@ -156,6 +158,7 @@ TriangleMesh MakeSphereMesh(double radius, int segments) {
       if (j != 0) AddTriangle(&mesh, a, c, d);
     }
   }
+  mesh.closed = true;
   return mesh;
 }
 

@@ -16,12 +16,16 @@ namespace kpam2::render {
 
 /// An indexed triangle mesh. `vertices[i]` is the position p_MVi of vertex i measured in the mesh
 /// frame M (metres) and `normals[i]` its unit normal expressed in M; the two arrays have the same
-/// length. `indices` holds three entries per triangle, counter-clockwise when seen from outside
-/// (the renderer does not cull back faces, so winding only matters to consumers that need it).
+/// length. `indices` holds three entries per triangle, counter-clockwise when seen from outside.
 struct TriangleMesh {
   std::vector<Eigen::Vector3f> vertices;
   std::vector<Eigen::Vector3f> normals;
   std::vector<uint32_t> indices;
+  /// True if the surface is closed and every triangle winds counter-clockwise seen from outside,
+  /// so that its back faces can never be seen from outside; the renderer then culls them (about a
+  /// quarter of the frame time). Set by the Make*Mesh generators; LoadMesh leaves it false. A
+  /// camera *inside* a closed mesh sees nothing of it.
+  bool closed = false;
 
   /// Number of triangles, indices.size() / 3.
   size_t num_triangles() const { return indices.size() / 3; }

@@ -98,7 +98,12 @@ IkResult SolveInverseKinematics(const RobotModel& model, const Isometry3& X_WB, 
     for (size_t k = 0; k < chain.size(); ++k) Jc.col(k) = J.col(chain[k]);
     const Vector6 err = Spatial(w, v);
     const double lambda = 1e-3 + 0.05 * err.norm();
-    const VectorX dq = Jc.transpose() * (Jc * Jc.transpose() + lambda * lambda * Matrix6::Identity()).ldlt().solve(err);
+    const MatrixX Jpinv = Jc.transpose() * (Jc * Jc.transpose() + lambda * lambda * Matrix6::Identity()).inverse();
+    // Secondary task in the null space: stay near the seed posture (elbow and wrist as seeded).
+    VectorX posture(chain.size());
+    for (size_t k = 0; k < chain.size(); ++k) posture[k] = 0.2 * (q_seed[chain[k]] - r.q[chain[k]]);
+    const MatrixX N = MatrixX::Identity(chain.size(), chain.size()) - Jpinv * Jc;
+    const VectorX dq = Jpinv * err + N * posture;
     for (size_t k = 0; k < chain.size(); ++k) {
       const int i = chain[k];
       r.q[i] = std::clamp(r.q[i] + std::clamp(dq[k], -0.3, 0.3), lo[i], hi[i]);

@@ -41,7 +41,8 @@ struct IkResult {
 
 // Positions q that put frame F (rigid with `link` at X_LF) at X_WF_target, by damped
 // least-squares iterations from q_seed over the joints on the path root → link, within position
-// limits. Converged when within 1e-6 m and 1e-5 rad.
+// limits, preferring (in the null space) the seed's posture. Converged when within 1e-6 m and
+// 1e-5 rad.
 IkResult SolveInverseKinematics(const RobotModel& model, const Isometry3& X_WB, int link, const Isometry3& X_LF,
                                 const Isometry3& X_WF_target, const VectorX& q_seed, int max_iterations = 200);
 

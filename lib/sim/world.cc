@@ -203,6 +203,13 @@ struct World::Impl {
     mb.body->clearForcesAndTorques();
     const double dt = params.time_step_s;
     const auto& links = robot.links();
+    // Motor-driven joints get the model's gravity torque as feedforward, as a robot's own joint
+    // servo does; the motor constraint then only has to correct the remaining error, which the
+    // iterative solver does to a far smaller residual.
+    bool any_motor = false;
+    for (JointMode mode : modes) any_motor |= mode != JointMode::kTorque;
+    VectorX g_ff;
+    if (any_motor) g_ff = CalcGravityCompensation(robot, CalcLinkPoses(robot, X_WB, Q()), params.gravity_W);
     for (size_t i = 0; i < links.size(); ++i) {
       const Link& l = links[i];
       if (l.q_index < 0) continue;
@@ -216,12 +223,14 @@ struct World::Impl {
           mb.body->addJointTorque(q_bt_link[qi], std::clamp(c, -l.effort_max, l.effort_max));
           break;
         case JointMode::kVelocity:
+          mb.body->addJointTorque(q_bt_link[qi], g_ff[qi]);
           motor->setMaxAppliedImpulse(l.effort_max * dt);
           motor->setVelocityTarget(std::clamp(c, -l.v_max, l.v_max), 1.0);
           break;
         case JointMode::kPosition: {
           constexpr double kPositionGain = 20.0;  // 1/s: velocity per unit position error
           const double q = mb.body->getJointPos(q_bt_link[qi]);
+          mb.body->addJointTorque(q_bt_link[qi], g_ff[qi]);
           motor->setMaxAppliedImpulse(l.effort_max * dt);
           motor->setVelocityTarget(std::clamp(kPositionGain * (c - q), -l.v_max, l.v_max), 1.0);
           break;

@@ -1,5 +1,7 @@
 #include "sensing/ft_sensor.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace kpam2 {
@@ -32,7 +34,10 @@ TEST(FtSensor, BiasNoiseAndFilterBehaveAsConfigured) {
   Vector6 out;
   const int tau_steps = static_cast<int>(1.0 / (2 * M_PI * 10) / 1e-3);
   for (int i = 0; i < tau_steps; ++i) out = MeasureWrench(f, step, 1e-3, rng, fs);
-  EXPECT_NEAR(out[3], 0.63, 0.03);
+  // First-order discrete filter: 1 − (1 − α)^n, α = dt / (RC + dt); ≈ 1 − 1/e after one RC.
+  const double rc = 1.0 / (2 * M_PI * 10), alpha = 1e-3 / (rc + 1e-3);
+  EXPECT_NEAR(out[3], 1 - std::pow(1 - alpha, tau_steps), 1e-12);
+  EXPECT_NEAR(out[3], 1 - std::exp(-1.0), 0.05);
   std::mt19937_64 r2(3);
   FtSensorState s2;
   FtSensorParams b;

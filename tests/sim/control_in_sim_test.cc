@@ -41,23 +41,24 @@ TEST(ControlInSim, VelocityControllerTracksAKeypointTwist) {
   c.V_WK_W = Spatial(Vector3(0, 0, 0.2), Vector3(0.05, -0.03, 0.02));
   const VelocityController ctrl;
   const double dt = world.params().time_step_s;
-  const Isometry3 X_WK0 = CalcLinkPoses(m, Isometry3::Identity(), q0)[K.link] * K.X_LK;
+  Isometry3 X_WK0 = Isometry3::Identity();
   double worst = 0;
   const int steps = 1000;
   for (int i = 0; i < steps; ++i) {
     const RobotState s = Measure(world);
     Apply(world, ctrl.Calc(m, s, K, c, dt), JointMode::kPosition);
     world.Step();
+    if (i == 50) X_WK0 = CalcLinkPoses(m, Isometry3::Identity(), world.q())[K.link] * K.X_LK;
     if (i > 50) {
       const RobotState after = Measure(world);
       const Vector6 V = CalcFrameJacobian(m, after.X_WL, K.link, K.X_LK.translation(), Matrix3::Identity()) * after.v;
       worst = std::max(worst, (V - c.V_WK_W).norm() / c.V_WK_W.norm());
     }
   }
-  EXPECT_LT(worst, 0.02);  // within 2 % of the commanded twist after 50 ms
+  EXPECT_LT(worst, 0.005);  // within 0.5 % of the commanded twist after 50 ms
   const Isometry3 X_WK = CalcLinkPoses(m, Isometry3::Identity(), world.q())[K.link] * K.X_LK;
   const Vector3 travelled = X_WK.translation() - X_WK0.translation();
-  EXPECT_LT((travelled - Linear(c.V_WK_W) * steps * dt).norm(), 1e-3);
+  EXPECT_LT((travelled - Linear(c.V_WK_W) * (steps - 51) * dt).norm(), 5e-5);
 }
 
 TEST(ControlInSim, KeypointWrenchAgainstARigidSurfaceGivesThatContactForce) {
@@ -69,8 +70,7 @@ TEST(ControlInSim, KeypointWrenchAgainstARigidSurfaceGivesThatContactForce) {
   const VectorX q0 = testing::ToolDownConfiguration(m, Vector3(0.6, 0.1, L + 0.002));
   world.SetRobotState(q0, VectorX::Zero(q0.size()));
   Isometry3 X_GP = Isometry3::Identity();
-  X_GP.translation() = Vector3(0, 0, L);  // peg tip frame, z along the tool z (down)
-  X_GP.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();  // tip z out of the tip
+  X_GP.translation() = Vector3(0, 0, L);  // peg tip frame: z out of the tip = the tool's z (down)
   BodySpec peg = testing::SquarePeg(0.02, L - 0.02, 0.3, Isometry3::Identity());
   peg.X_WO.translation() = Vector3(3, 3, 3);
   const int id = world.AddBody(peg);
