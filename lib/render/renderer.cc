@@ -164,7 +164,8 @@ struct OsmesaContext::Impl {
   PFNGLRENDERBUFFERSTORAGEPROC RenderbufferStorage = nullptr;
 
   // Read-back scratch, reused between frames.
-  std::vector<GLubyte> rgba;
+  std::vector<GLubyte> colour_rgba;
+  std::vector<GLubyte> seg_rgba;
   std::vector<GLfloat> depth;
 
   // Binds `context` with its window-system buffer on this thread. Caller holds OsmesaApiMutex.
@@ -328,7 +329,6 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_BLEND);
   glDisable(GL_DITHER);
-  glDisable(GL_CULL_FACE);
   glDisable(GL_FOG);
   glDisable(GL_TEXTURE_2D);
   glEnable(GL_DEPTH_TEST);
@@ -336,12 +336,15 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
   glDepthMask(GL_TRUE);
   glDepthRange(0.0, 1.0);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glFrontFace(GL_CCW);
+  glCullFace(GL_BACK);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glMatrixMode(GL_PROJECTION);
   const Eigen::Matrix4d P = GlProjection(intrinsics);
   glLoadMatrixd(P.data());
   glMatrixMode(GL_MODELVIEW);
-  // GL's eye frame (x right, y up, z backward) is C rotated by pi about its x axis.
+  // GL's eye frame (x right, y up, z backward) is C rotated by pi about its x axis. Neither this
+  // nor P mirrors, so counter-clockwise triangles stay counter-clockwise on screen.
   Eigen::Matrix4d X_GlC = Eigen::Matrix4d::Identity();
   X_GlC(1, 1) = -1;
   X_GlC(2, 2) = -1;
@@ -349,7 +352,17 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
   glEnableClientState(GL_VERTEX_ARRAY);
 
   auto draw_items = [&](bool lit) {
+    bool culling = false;
+    glDisable(GL_CULL_FACE);
     for (const RenderItem& item : scene.items) {
+      if (item.mesh->closed != culling) {
+        culling = item.mesh->closed;
+        if (culling) {
+          glEnable(GL_CULL_FACE);
+        } else {
+          glDisable(GL_CULL_FACE);
+        }
+      }
       const Eigen::Matrix4d modelview = view * item.X_WM.matrix();
       glLoadMatrixd(modelview.data());
       if (lit) {
@@ -360,29 +373,17 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
       }
       DrawMesh(*item.mesh, lit);
     }
+    glDisable(GL_CULL_FACE);
   };
 
-  const float n = static_cast<float>(intrinsics.near_m);
-  const float f = static_cast<float>(intrinsics.far_m);
-  auto read_depth = [&]() {
-    im.depth.resize(num_pixels);
-    glReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, im.depth.data());
-    output->depth.create(H, W, CV_32FC1);
-    // Window depth d = (z_ndc + 1) / 2 inverts to z = f n / (n + (1 - d)(f - n)); written with
-    // (1 - d), which is exact in float near the far plane, to avoid cancellation.
-    const float fn = f * n, f_minus_n = f - n;
-    for (int r = 0; r < H; ++r) {
-      const float* src = im.depth.data() + static_cast<size_t>(H - 1 - r) * W;
-      float* dst = output->depth.ptr<float>(r);
-      for (int c = 0; c < W; ++c) {
-        const float d = src[c];
-        dst[c] = d < 1.0f ? fn / (n + (1.0f - d) * f_minus_n) : 0.0f;
-      }
-    }
-  };
+  // The passes: the lit colour pass when RGB is wanted (or depth alone), the flat segmentation
+  // pass when segmentation is wanted. Depth comes from whichever pass runs first; both draw the
+  // same geometry with the same transforms, so their depth buffers agree.
+  const bool colour_pass = request.rgb || (request.depth && !request.segmentation);
+  const bool seg_pass = request.segmentation;
+  bool depth_read = false;
 
-  bool depth_done = false;
-  if (request.rgb || (request.depth && !request.segmentation)) {
+  if (colour_pass) {
     glClearColor(scene.background.x(), scene.background.y(), scene.background.z(), 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_LIGHTING);
@@ -432,39 +433,71 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
     glDisableClientState(GL_NORMAL_ARRAY);
     glDisable(GL_COLOR_MATERIAL);
     glDisable(GL_LIGHTING);
+    // RGBA is the renderbuffer's native layout (the fastest read); converted further below.
     if (request.rgb) {
-      im.rgba.resize(num_pixels * 4);
-      // RGBA is the renderbuffer's native layout (fastest read); swizzle to BGR while flipping.
-      glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
-      output->rgb.create(H, W, CV_8UC3);
-      for (int r = 0; r < H; ++r) {
-        const GLubyte* src = im.rgba.data() + static_cast<size_t>(H - 1 - r) * W * 4;
-        uint8_t* dst = output->rgb.ptr<uint8_t>(r);
-        for (int c = 0; c < W; ++c) {
-          dst[3 * c + 0] = src[4 * c + 2];
-          dst[3 * c + 1] = src[4 * c + 1];
-          dst[3 * c + 2] = src[4 * c + 0];
-        }
-      }
+      im.colour_rgba.resize(num_pixels * 4);
+      glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.colour_rgba.data());
     }
     if (request.depth) {
-      read_depth();
-      depth_done = true;
+      im.depth.resize(num_pixels);
+      glReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, im.depth.data());
+      depth_read = true;
     }
   }
 
-  if (request.segmentation) {
+  if (seg_pass) {
     // Exact flat colours: no lighting, blending or dithering; id + 1 in the 24 RGB bits so that
     // the black clear colour decodes to -1.
     glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glShadeModel(GL_FLAT);
     draw_items(false);
-    im.rgba.resize(num_pixels * 4);
-    glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
+    // Let the rasteriser threads work on this pass while this thread converts the first one.
+    glFlush();
+  }
+
+  // Flip GL's bottom-up rows into top-down images while converting.
+  if (request.rgb) {
+    output->rgb.create(H, W, CV_8UC3);
+    for (int r = 0; r < H; ++r) {
+      const GLubyte* src = im.colour_rgba.data() + static_cast<size_t>(H - 1 - r) * W * 4;
+      uint8_t* dst = output->rgb.ptr<uint8_t>(r);
+      for (int c = 0; c < W; ++c) {  // RGBA → BGR
+        dst[3 * c + 0] = src[4 * c + 2];
+        dst[3 * c + 1] = src[4 * c + 1];
+        dst[3 * c + 2] = src[4 * c + 0];
+      }
+    }
+  }
+  auto convert_depth = [&]() {
+    output->depth.create(H, W, CV_32FC1);
+    // Window depth d = (z_ndc + 1) / 2 inverts to z = f n / (n + (1 - d)(f - n)); written with
+    // (1 - d), which is exact in float near the far plane, to avoid cancellation.
+    const float n = static_cast<float>(intrinsics.near_m);
+    const float f = static_cast<float>(intrinsics.far_m);
+    const float fn = f * n, f_minus_n = f - n;
+    for (int r = 0; r < H; ++r) {
+      const float* src = im.depth.data() + static_cast<size_t>(H - 1 - r) * W;
+      float* dst = output->depth.ptr<float>(r);
+      for (int c = 0; c < W; ++c) {
+        const float d = src[c];
+        dst[c] = d < 1.0f ? fn / (n + (1.0f - d) * f_minus_n) : 0.0f;
+      }
+    }
+  };
+  if (depth_read) convert_depth();
+
+  if (seg_pass) {
+    im.seg_rgba.resize(num_pixels * 4);
+    glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.seg_rgba.data());
+    if (request.depth && !depth_read) {
+      im.depth.resize(num_pixels);
+      glReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, im.depth.data());
+      convert_depth();
+    }
     output->segmentation.create(H, W, CV_32SC1);
     for (int r = 0; r < H; ++r) {
-      const GLubyte* src = im.rgba.data() + static_cast<size_t>(H - 1 - r) * W * 4;
+      const GLubyte* src = im.seg_rgba.data() + static_cast<size_t>(H - 1 - r) * W * 4;
       int32_t* dst = output->segmentation.ptr<int32_t>(r);
       for (int c = 0; c < W; ++c) {
         const uint32_t code = static_cast<uint32_t>(src[4 * c]) |
@@ -472,10 +505,6 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
                               (static_cast<uint32_t>(src[4 * c + 2]) << 16);
         dst[c] = static_cast<int32_t>(code) - 1;
       }
-    }
-    if (request.depth && !depth_done) {
-      read_depth();
-      depth_done = true;
     }
   }
 

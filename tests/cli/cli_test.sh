@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# CLI contract: --help lists subcommands, --version names the revision, bad input → exit code 2
+# with a message naming the file and the element.
+set -u
+kpam2="$1"
+data="$2"
+fail=0
+check() {  # expected_code description command...
+  local want="$1" what="$2"
+  shift 2
+  out=$("$@" 2>&1)
+  code=$?
+  if [ "$code" -ne "$want" ]; then
+    echo "FAIL: $what: exit $code, want $want; output: $out"
+    fail=1
+  else
+    echo "ok: $what"
+  fi
+}
+expect_in() {  # needle description
+  case "$out" in
+    *"$1"*) echo "ok:   … mentions '$1'" ;;
+    *) echo "FAIL: $2: output lacks '$1': $out"; fail=1 ;;
+  esac
+}
+check 0 "--help" "$kpam2" --help
+expect_in "demo" "--help lists subcommands"
+expect_in "robot" "--help lists subcommands"
+check 0 "--version" "$kpam2" --version
+expect_in "git" "--version names the revision"
+check 2 "no subcommand" "$kpam2"
+check 2 "unknown subcommand" "$kpam2" frobnicate
+check 2 "unknown option" "$kpam2" robot --frob x
+check 2 "missing URDF file" "$kpam2" robot "$data/urdf/does_not_exist.urdf"
+expect_in "does_not_exist.urdf" "missing URDF"
+check 2 "URDF that is not XML" "$kpam2" robot "$data/urdf/not_xml.urdf"
+expect_in "not_xml.urdf" "not XML"
+check 2 "URDF with an unknown parent link" "$kpam2" robot "$data/urdf/unknown_parent.urdf"
+expect_in "joint[@name='j1']/parent" "unknown parent"
+check 2 "URDF with a moving link without inertial" "$kpam2" robot "$data/urdf/missing_inertial.urdf"
+expect_in "link[@name='arm']/inertial" "missing inertial"
+check 2 "URDF with zero mass on a moving link" "$kpam2" robot "$data/urdf/zero_mass.urdf"
+expect_in "inertial/mass" "zero mass"
+check 2 "demo with a bad URDF" "$kpam2" demo --urdf "$data/urdf/zero_mass.urdf" --out /tmp/kpam2-cli-test-unused
+[ -e /tmp/kpam2-cli-test-unused ] && { echo "FAIL: demo with bad URDF wrote its output dir"; fail=1; }
+check 0 "the default robot loads" "$kpam2" robot "$(dirname "$0")/../../objects/robots/iiwa7.urdf"
+expect_in "q[6]" "seven arm joints listed"
+exit $fail
