@@ -43,7 +43,8 @@ struct Setup {
     hole.collision = {Box(Vector3(wall, w + 2 * wall, kDepth), Vector3(+(w + wall) / 2, 0, -kDepth / 2)),
                       Box(Vector3(wall, w + 2 * wall, kDepth), Vector3(-(w + wall) / 2, 0, -kDepth / 2)),
                       Box(Vector3(w, wall, kDepth), Vector3(0, +(w + wall) / 2, -kDepth / 2)),
-                      Box(Vector3(w, wall, kDepth), Vector3(0, -(w + wall) / 2, -kDepth / 2))};
+                      Box(Vector3(w, wall, kDepth), Vector3(0, -(w + wall) / 2, -kDepth / 2)),
+                      Box(Vector3(w + 2 * wall, w + 2 * wall, 0.01), Vector3(0, 0, -kDepth - 0.005))};
     hole.X_WO.translation() = hole_top;
     world->AddBody(hole);
     sim::BodySpec peg;
@@ -61,7 +62,8 @@ struct Setup {
     K = {mw.LinkIndex("gripper_tool"), X_GK};
     Isometry3 X_WK = Isometry3::Identity();
     X_WK.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
-    X_WK.translation() = hole_top + Vector3(0, 0, in_hole ? -0.005 : 0.05);
+    // In the hole: the tip 1 mm above the hole floor, pressed onto it with 5 N.
+    X_WK.translation() = hole_top + Vector3(0, 0, in_hole ? -kDepth + 0.001 : 0.05);
     VectorX seed = VectorX::Zero(mw.num_positions());
     seed[1] = 0.5;
     seed[3] = -1.6;
@@ -101,7 +103,12 @@ BENCHMARK(BM_StepFree)->Arg(20);
 
 void BM_StepInContact(benchmark::State& state) {
   Setup s(true, static_cast<int>(state.range(0)));
-  for (int i = 0; i < 200; ++i) s.ControlAndStep();  // settle into contact with the walls/floor
+  for (int i = 0; i < 300; ++i) s.ControlAndStep();  // settle onto the hole floor under 5 N
+  // Then hold every joint still with velocity motors: the preloaded contact stays, and each
+  // iteration is one bare world step.
+  const int n = s.world->robot().num_positions();
+  s.world->SetJointModes(std::vector<JointMode>(n, JointMode::kVelocity));
+  s.world->SetJointCommand(VectorX::Zero(n));
   for (auto _ : state) s.world->Step();
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["contacts"] = static_cast<double>(s.world->Contacts().size());
@@ -110,7 +117,7 @@ BENCHMARK(BM_StepInContact)->Arg(10)->Arg(20)->Arg(50);
 
 void BM_ControlAndStepInContact(benchmark::State& state) {
   Setup s(true, 20);
-  for (int i = 0; i < 200; ++i) s.ControlAndStep();
+  for (int i = 0; i < 300; ++i) s.ControlAndStep();
   for (auto _ : state) s.ControlAndStep();
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }

@@ -4,6 +4,7 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace kpam2::render {
 namespace {
@@ -49,21 +51,30 @@ void ThrowOnGlError(const char* where) {
 }
 
 // GL projection matrix that maps eye coordinates (GL: x right, y up, z backward) to clip
-// coordinates such that, after the viewport transform and flipping GL's bottom-up rows, a point at
-// OpenCV camera coordinates (x, y, z) lands at u = fx x/z + cx, v = fy y/z + cy with integer
-// (u, v) at pixel centres. GL window coordinates put pixel centres at half-integers, so
-// x_window = u + 0.5 and y_window = H - (v + 0.5).
+// coordinates such that a point at OpenCV camera coordinates (x, y, z) lands at
+// u = fx x/z + cx, v = fy y/z + cy with integer (u, v) at pixel centres. GL window coordinates put
+// pixel centres at half-integers, so x_window = u + 0.5, and this matrix mirrors y so that GL's
+// window row j *is* image row v (y_window = v + 0.5): glReadPixels then returns rows top-down,
+// and no flip is needed. The mirror turns counter-clockwise triangles clockwise on screen, hence
+// glFrontFace(GL_CW) below.
 Eigen::Matrix4d GlProjection(const CameraIntrinsics& k) {
   const double w = k.width, h = k.height, n = k.near_m, f = k.far_m;
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   P(0, 0) = 2 * k.fx / w;
   P(0, 2) = 1 - 2 * (k.cx + 0.5) / w;
-  P(1, 1) = 2 * k.fy / h;
-  P(1, 2) = 2 * (k.cy + 0.5) / h - 1;
+  P(1, 1) = -2 * k.fy / h;
+  P(1, 2) = 1 - 2 * (k.cy + 0.5) / h;
   P(2, 2) = -(f + n) / (f - n);
   P(2, 3) = -2 * f * n / (f - n);
   P(3, 2) = -1;
   return P;
+}
+
+// (Re)allocates `image` as a continuous rows × cols matrix of `type`, reusing its buffer if it
+// already is one, so that glReadPixels can write straight into it.
+void CreateContinuous(cv::Mat* image, int rows, int cols, int type) {
+  if (!image->isContinuous()) image->release();
+  image->create(rows, cols, type);
 }
 
 void ValidateIntrinsics(const CameraIntrinsics& k) {
@@ -155,6 +166,7 @@ struct OsmesaContext::Impl {
   GLuint fbo = 0;
   GLuint color_rb = 0;
   GLuint depth_rb = 0;
+  GLenum depth_format = GL_DEPTH_COMPONENT32F;
   PFNGLGENFRAMEBUFFERSPROC GenFramebuffers = nullptr;
   PFNGLBINDFRAMEBUFFERPROC BindFramebuffer = nullptr;
   PFNGLFRAMEBUFFERRENDERBUFFERPROC FramebufferRenderbuffer = nullptr;
@@ -163,10 +175,11 @@ struct OsmesaContext::Impl {
   PFNGLBINDRENDERBUFFERPROC BindRenderbuffer = nullptr;
   PFNGLRENDERBUFFERSTORAGEPROC RenderbufferStorage = nullptr;
 
-  // Read-back scratch, reused between frames.
+  // Images of earlier frames, recycled by Render once no caller holds them any more.
+  std::array<RenderOutput, 2> output_pool;
+
+  // Read-back scratch for the colour image, reused between frames.
   std::vector<GLubyte> colour_rgba;
-  std::vector<GLubyte> seg_rgba;
-  std::vector<GLfloat> depth;
 
   // Binds `context` with its window-system buffer on this thread. Caller holds OsmesaApiMutex.
   void MakeCurrentLocked() {
@@ -184,9 +197,17 @@ struct OsmesaContext::Impl {
       RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
       BindRenderbuffer(GL_RENDERBUFFER, depth_rb);
       // Float depth: at least the 24 bits asked of OSMesa, and read back without conversion.
-      RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+      // Drivers without float depth get 24-bit fixed point.
+      RenderbufferStorage(GL_RENDERBUFFER, depth_format, w, h);
+      GLenum status = CheckFramebufferStatus(GL_FRAMEBUFFER);
+      if (status != GL_FRAMEBUFFER_COMPLETE && depth_format != GL_DEPTH_COMPONENT24) {
+        while (glGetError() != GL_NO_ERROR) {
+        }
+        depth_format = GL_DEPTH_COMPONENT24;
+        RenderbufferStorage(GL_RENDERBUFFER, depth_format, w, h);
+        status = CheckFramebufferStatus(GL_FRAMEBUFFER);
+      }
       BindRenderbuffer(GL_RENDERBUFFER, 0);
-      const GLenum status = CheckFramebufferStatus(GL_FRAMEBUFFER);
       if (status != GL_FRAMEBUFFER_COMPLETE) {
         throw std::runtime_error("OsmesaContext: framebuffer of " + std::to_string(w) + "x" +
                                  std::to_string(h) + " incomplete (status " +
@@ -306,8 +327,30 @@ void OsmesaContext::Resize(int width, int height) {
 // ------------------------------------------------------------------------------------------------
 // Render
 
+namespace {
+
+// True if no cv::Mat outside `output` shares any of its buffers. The atomic add of 0 reads the
+// count without racing a release on another thread; a count of 1 cannot rise concurrently,
+// since nobody else holds a reference to copy from.
+bool Unshared(RenderOutput& output) {
+  for (cv::Mat* image : {&output.rgb, &output.depth, &output.segmentation}) {
+    if (image->u != nullptr && CV_XADD(&image->u->refcount, 0) != 1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 RenderOutput Render(OsmesaContext& context, const Scene& scene, const Eigen::Isometry3d& X_WC,
                     const CameraIntrinsics& intrinsics, const RenderRequest& request) {
+  // Fresh images every frame would cost a few milliseconds of page faults for ~3 MB of new
+  // memory, so recycle the buffers of an earlier frame once the caller has let go of them.
+  for (RenderOutput& slot : context.impl_->output_pool) {
+    if (Unshared(slot)) {
+      RenderInto(context, scene, X_WC, intrinsics, request, &slot);
+      return slot;  // shares the buffers until the caller drops them
+    }
+  }
   RenderOutput output;
   RenderInto(context, scene, X_WC, intrinsics, request, &output);
   return output;
@@ -336,15 +379,14 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
   glDepthMask(GL_TRUE);
   glDepthRange(0.0, 1.0);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glFrontFace(GL_CCW);
+  glFrontFace(GL_CW);  // P mirrors y; see GlProjection
   glCullFace(GL_BACK);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glMatrixMode(GL_PROJECTION);
   const Eigen::Matrix4d P = GlProjection(intrinsics);
   glLoadMatrixd(P.data());
   glMatrixMode(GL_MODELVIEW);
-  // GL's eye frame (x right, y up, z backward) is C rotated by pi about its x axis. Neither this
-  // nor P mirrors, so counter-clockwise triangles stay counter-clockwise on screen.
+  // GL's eye frame (x right, y up, z backward) is C rotated by pi about its x axis.
   Eigen::Matrix4d X_GlC = Eigen::Matrix4d::Identity();
   X_GlC(1, 1) = -1;
   X_GlC(2, 2) = -1;
@@ -434,13 +476,14 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
     glDisable(GL_COLOR_MATERIAL);
     glDisable(GL_LIGHTING);
     // RGBA is the renderbuffer's native layout (the fastest read); converted further below.
+    // Depth goes straight into the output and is linearised in place.
     if (request.rgb) {
       im.colour_rgba.resize(num_pixels * 4);
       glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.colour_rgba.data());
     }
     if (request.depth) {
-      im.depth.resize(num_pixels);
-      glReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, im.depth.data());
+      CreateContinuous(&output->depth, H, W, CV_32FC1);
+      glReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, output->depth.ptr<float>());
       depth_read = true;
     }
   }
@@ -456,55 +499,39 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
     glFlush();
   }
 
-  // Flip GL's bottom-up rows into top-down images while converting.
   if (request.rgb) {
-    output->rgb.create(H, W, CV_8UC3);
-    for (int r = 0; r < H; ++r) {
-      const GLubyte* src = im.colour_rgba.data() + static_cast<size_t>(H - 1 - r) * W * 4;
-      uint8_t* dst = output->rgb.ptr<uint8_t>(r);
-      for (int c = 0; c < W; ++c) {  // RGBA → BGR
-        dst[3 * c + 0] = src[4 * c + 2];
-        dst[3 * c + 1] = src[4 * c + 1];
-        dst[3 * c + 2] = src[4 * c + 0];
-      }
-    }
+    const cv::Mat rgba(H, W, CV_8UC4, im.colour_rgba.data());
+    cv::cvtColor(rgba, output->rgb, cv::COLOR_RGBA2BGR);
   }
-  auto convert_depth = [&]() {
-    output->depth.create(H, W, CV_32FC1);
-    // Window depth d = (z_ndc + 1) / 2 inverts to z = f n / (n + (1 - d)(f - n)); written with
-    // (1 - d), which is exact in float near the far plane, to avoid cancellation.
+  // Window depth d = (z_ndc + 1) / 2 inverts to z = f n / (n + (1 - d)(f - n)); written with
+  // (1 - d), which is exact in float near the far plane, to avoid cancellation. d = 1 is the
+  // cleared value: no geometry.
+  auto linearise_depth = [&]() {
     const float n = static_cast<float>(intrinsics.near_m);
     const float f = static_cast<float>(intrinsics.far_m);
-    const float fn = f * n, f_minus_n = f - n;
-    for (int r = 0; r < H; ++r) {
-      const float* src = im.depth.data() + static_cast<size_t>(H - 1 - r) * W;
-      float* dst = output->depth.ptr<float>(r);
-      for (int c = 0; c < W; ++c) {
-        const float d = src[c];
-        dst[c] = d < 1.0f ? fn / (n + (1.0f - d) * f_minus_n) : 0.0f;
-      }
-    }
+    Eigen::Map<Eigen::ArrayXf> d(output->depth.ptr<float>(), static_cast<Eigen::Index>(num_pixels));
+    d = (d < 1.0f).select((f * n) / (n + (1.0f - d) * (f - n)), 0.0f);
   };
-  if (depth_read) convert_depth();
+  if (depth_read) linearise_depth();
 
   if (seg_pass) {
-    im.seg_rgba.resize(num_pixels * 4);
-    glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.seg_rgba.data());
-    if (request.depth && !depth_read) {
-      im.depth.resize(num_pixels);
-      glReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, im.depth.data());
-      convert_depth();
+    // Read the RGBA bytes straight into the int32 image and decode in place: each pixel's four
+    // bytes are read before the same four bytes are overwritten with its id.
+    static_assert(sizeof(int32_t) == 4, "one RGBA pixel per int32");
+    CreateContinuous(&output->segmentation, H, W, CV_32SC1);
+    int32_t* ids = output->segmentation.ptr<int32_t>();
+    glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, ids);
+    const uint8_t* bytes = reinterpret_cast<const uint8_t*>(ids);
+    for (size_t i = 0; i < num_pixels; ++i) {
+      const uint32_t code = static_cast<uint32_t>(bytes[4 * i]) |
+                            (static_cast<uint32_t>(bytes[4 * i + 1]) << 8) |
+                            (static_cast<uint32_t>(bytes[4 * i + 2]) << 16);
+      ids[i] = static_cast<int32_t>(code) - 1;
     }
-    output->segmentation.create(H, W, CV_32SC1);
-    for (int r = 0; r < H; ++r) {
-      const GLubyte* src = im.seg_rgba.data() + static_cast<size_t>(H - 1 - r) * W * 4;
-      int32_t* dst = output->segmentation.ptr<int32_t>(r);
-      for (int c = 0; c < W; ++c) {
-        const uint32_t code = static_cast<uint32_t>(src[4 * c]) |
-                              (static_cast<uint32_t>(src[4 * c + 1]) << 8) |
-                              (static_cast<uint32_t>(src[4 * c + 2]) << 16);
-        dst[c] = static_cast<int32_t>(code) - 1;
-      }
+    if (request.depth && !depth_read) {
+      CreateContinuous(&output->depth, H, W, CV_32FC1);
+      glReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, output->depth.ptr<float>());
+      linearise_depth();
     }
   }
 

@@ -73,7 +73,7 @@ struct Scene {
   /// Direction in which the key light travels (from the light into the scene), expressed in W;
   /// need not be unit length. The default comes from above, from −x and +y: over the left
   /// shoulder of a camera looking along +x.
-  Eigen::Vector3d light_direction_W = Eigen::Vector3d(0.35, -0.45, -1.0);
+  Eigen::Vector3d light_direction_W = Eigen::Vector3d(0.4, -0.45, -0.85);
   float light_intensity = 0.60f;
   float headlight_intensity = 0.25f;
   float ambient = 0.22f;
@@ -102,8 +102,10 @@ class OsmesaContext;
 
 /// Renders `scene` from a camera with pose X_WC (pose of C in W; C in the OpenCV convention) and
 /// `intrinsics`. `context` is resized to intrinsics.width × height if it differs and is made
-/// current on the calling thread. Throws std::invalid_argument on bad intrinsics, an item with a
-/// null or malformed mesh, or a segmentation id out of range; std::runtime_error on a GL error.
+/// current on the calling thread. The returned images are the caller's: the context recycles the
+/// buffers of up to two earlier frames, but only once every cv::Mat referring to them is gone.
+/// Throws std::invalid_argument on bad intrinsics, an item with a null or malformed mesh, or a
+/// segmentation id out of range; std::runtime_error on a GL error.
 RenderOutput Render(OsmesaContext& context, const Scene& scene, const Eigen::Isometry3d& X_WC,
                     const CameraIntrinsics& intrinsics, const RenderRequest& request = {});
 
@@ -150,6 +152,8 @@ class OsmesaContext {
   const std::string& renderer_name() const;
 
  private:
+  friend RenderOutput Render(OsmesaContext&, const Scene&, const Eigen::Isometry3d&,
+                             const CameraIntrinsics&, const RenderRequest&);
   friend void RenderInto(OsmesaContext&, const Scene&, const Eigen::Isometry3d&,
                          const CameraIntrinsics&, const RenderRequest&, RenderOutput*);
   struct Impl;

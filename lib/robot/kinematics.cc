@@ -53,13 +53,33 @@ Matrix6X CalcFrameJacobian(const RobotModel& model, const std::vector<Isometry3>
 }
 
 VectorX CalcGravityCompensation(const RobotModel& model, const std::vector<Isometry3>& X_WL, const Vector3& g_W) {
-  VectorX tau = VectorX::Zero(model.num_positions());
+  // One backward pass: each joint carries the weight of its subtree, acting at the subtree's
+  // centre of mass. O(links), no Jacobians.
   const auto& links = model.links();
-  for (size_t i = 1; i < links.size(); ++i) {
-    const double m = links[i].inertia.mass;
-    if (m <= 0) continue;
-    const Matrix6X J = CalcFrameJacobian(model, X_WL, static_cast<int>(i), links[i].inertia.p_LCm, Matrix3::Identity());
-    tau -= J.bottomRows<3>().transpose() * (m * g_W);
+  const size_t n = links.size();
+  std::vector<double> mass(n, 0.0);
+  std::vector<Vector3> first_moment(n, Vector3::Zero());  // Σ m p_WCm over the subtree
+  for (size_t i = n; i-- > 0;) {
+    const Link& l = links[i];
+    mass[i] += l.inertia.mass;
+    first_moment[i] += l.inertia.mass * (X_WL[i] * l.inertia.p_LCm);
+    if (l.parent >= 0) {
+      mass[l.parent] += mass[i];
+      first_moment[l.parent] += first_moment[i];
+    }
+  }
+  VectorX tau = VectorX::Zero(model.num_positions());
+  for (size_t i = 1; i < n; ++i) {
+    const Link& l = links[i];
+    if (l.q_index < 0 || mass[i] <= 0) continue;
+    const Vector3 axis_W = X_WL[i].linear() * l.axis_J;
+    const Vector3 f_W = mass[i] * g_W;  // the subtree's weight
+    if (l.joint_type == JointType::kRevolute) {
+      const Vector3 p_com = first_moment[i] / mass[i];
+      tau[l.q_index] = -axis_W.dot((p_com - X_WL[i].translation()).cross(f_W));
+    } else {
+      tau[l.q_index] = -axis_W.dot(f_W);
+    }
   }
   return tau;
 }

@@ -70,13 +70,19 @@ struct World::Impl {
 
   BuiltMultiBody mb;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
-  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;      // per q index (null for none)
+  // Per q index. Motors are in the solver only while their joint is motor-driven, limit
+  // constraints only while the joint is within kLimitActivation of a limit: idle constraints
+  // still cost solver rows every iteration.
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<bool> motor_active, limit_active;
+  static constexpr double kLimitActivation = 0.05;  // rad or m
   std::vector<int> q_bt_link;                                      // q index → Bullet link
   std::vector<BodyState> bodies;
 
   std::vector<JointMode> modes;
   VectorX command;
+  VectorX v_max;  // joint velocity limits, by q index
 
   // Tool-subtree bookkeeping for the sensor.
   std::vector<int> tool_links;          // model links below the sensor, with mass
@@ -92,6 +98,7 @@ struct World::Impl {
     world->setGravity(ToBt(params.gravity_W));
     btContactSolverInfo& info = world->getSolverInfo();
     info.m_numIterations = params.solver_iterations;
+    info.m_leastSquaresResidualThreshold = params.solver_residual_threshold;
     info.m_linearSlop = params.contact_slop_m;
     info.m_erp2 = params.contact_erp;
     info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
@@ -109,10 +116,10 @@ struct World::Impl {
 
   void TearDownRobot() {
     if (!mb.body) return;
-    for (auto& m : motors)
-      if (m) world->removeMultiBodyConstraint(m.get());
-    for (auto& l : limits)
-      if (l) world->removeMultiBodyConstraint(l.get());
+    for (size_t i = 0; i < motors.size(); ++i)
+      if (motor_active[i]) world->removeMultiBodyConstraint(motors[i].get());
+    for (size_t i = 0; i < limits.size(); ++i)
+      if (limit_active[i]) world->removeMultiBodyConstraint(limits[i].get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
     world->removeMultiBody(mb.body.get());
     motors.clear();
@@ -133,6 +140,8 @@ struct World::Impl {
       if (b.attached && b.attached_link == model_link) mu = b.spec.friction;
     col->setFriction(mu);
     col->setRestitution(0);
+    // The fixed base is static: no contact rows against the table it stands on.
+    if (bt_link < 0) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
     col->setUserIndex(kOwnerRobot);
     col->setUserIndex2(model_link);
     world->addCollisionObject(col.get(), ghost ? kGroupGhost : kGroupSolid, ghost ? 0 : kGroupSolid);
@@ -154,19 +163,20 @@ struct World::Impl {
     motors.clear();
     motors.resize(robot.num_positions());
     limits.clear();
+    limits.resize(robot.num_positions());
+    motor_active.assign(robot.num_positions(), false);
+    limit_active.assign(robot.num_positions(), false);
     for (size_t i = 0; i < links.size(); ++i) {
       const Link& l = links[i];
       if (l.q_index < 0) continue;
       const int bt = mb.bt_link[i];
       q_bt_link[l.q_index] = bt;
       motors[l.q_index] = std::make_unique<btMultiBodyJointMotor>(mb.body.get(), bt, 0.0, 0.0);
-      world->addMultiBodyConstraint(motors[l.q_index].get());
-      if (l.q_upper - l.q_lower < 1e6) {
-        limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(mb.body.get(), bt, l.q_lower, l.q_upper));
-        world->addMultiBodyConstraint(limits.back().get());
-      }
+      if (l.q_upper - l.q_lower < 1e6)
+        limits[l.q_index] = std::make_unique<btMultiBodyJointLimitConstraint>(mb.body.get(), bt, l.q_lower, l.q_upper);
     }
     sensor_link = robot.ChildLinkOfJoint(sensor_joint);
+    v_max = robot.VelocityLimit();
     tool_links.clear();
     for (size_t i = 0; i < links.size(); ++i)
       if (robot.IsInSubtree(static_cast<int>(i), sensor_link) && links[i].inertia.mass > 0)
@@ -199,7 +209,36 @@ struct World::Impl {
     return v;
   }
 
+  // Puts motors and limit constraints in or out of the solver for this step.
+  void UpdateActiveConstraints() {
+    const auto& links = robot.links();
+    for (size_t i = 0; i < links.size(); ++i) {
+      const Link& l = links[i];
+      if (l.q_index < 0) continue;
+      const int qi = l.q_index;
+      const bool want_motor = modes[qi] != JointMode::kTorque;
+      if (want_motor != motor_active[qi]) {
+        if (want_motor)
+          world->addMultiBodyConstraint(motors[qi].get());
+        else
+          world->removeMultiBodyConstraint(motors[qi].get());
+        motor_active[qi] = want_motor;
+      }
+      if (!limits[qi]) continue;
+      const double q = mb.body->getJointPos(q_bt_link[qi]);
+      const bool want_limit = q < l.q_lower + kLimitActivation || q > l.q_upper - kLimitActivation;
+      if (want_limit != limit_active[qi]) {
+        if (want_limit)
+          world->addMultiBodyConstraint(limits[qi].get());
+        else
+          world->removeMultiBodyConstraint(limits[qi].get());
+        limit_active[qi] = want_limit;
+      }
+    }
+  }
+
   void ApplyCommands() {
+    UpdateActiveConstraints();
     mb.body->clearForcesAndTorques();
     const double dt = params.time_step_s;
     const auto& links = robot.links();
@@ -218,8 +257,6 @@ struct World::Impl {
       const double c = command[qi];
       switch (modes[qi]) {
         case JointMode::kTorque:
-          motor->setMaxAppliedImpulse(0);
-          motor->setVelocityTarget(0, 0);
           mb.body->addJointTorque(q_bt_link[qi], std::clamp(c, -l.effort_max, l.effort_max));
           break;
         case JointMode::kVelocity:
@@ -303,9 +340,8 @@ struct World::Impl {
     const VectorX q = Q(), v = V();
     if (!q.allFinite() || !v.allFinite())
       throw SimulationDiverged(DivergenceReason::kNotFinite, "robot state is not finite");
-    const VectorX vmax = robot.VelocityLimit();
     for (int i = 0; i < v.size(); ++i)
-      if (std::abs(v[i]) > 10 * vmax[i] + 1.0)
+      if (std::abs(v[i]) > 10 * v_max[i] + 1.0)
         throw SimulationDiverged(DivergenceReason::kSpeed, "joint " + std::to_string(i) + " velocity exploded");
     for (const auto& b : bodies) {
       if (!b.rigid) continue;

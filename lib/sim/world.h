@@ -16,7 +16,9 @@ namespace kpam2::sim {
 
 struct WorldParams {
   double time_step_s = 1e-3;        // fixed step (s)
-  int solver_iterations = 20;       // sequential-impulse iterations per step
+  int solver_iterations = 20;       // sequential-impulse iterations per step (at most)
+  // Stop iterating early once the solver's squared residual falls below this (0: never).
+  double solver_residual_threshold = 1e-12;
   double contact_slop_m = 2e-6;     // allowed penetration before the solver pushes back (m)
   double contact_erp = 0.2;         // error reduction of contact constraints (erp2), 0..1
   Vector3 gravity_W{0, 0, -9.81};   // m/s²

@@ -366,6 +366,37 @@ TEST_F(RenderTest, RequestSubsetsAndResize) {
   EXPECT_THROW(Render(*context_, scene, Eigen::Isometry3d::Identity(), k), std::invalid_argument);
 }
 
+// Render recycles buffers of earlier frames only once nobody holds them: images a caller keeps
+// must never change under it.
+TEST_F(RenderTest, HeldImagesAreNotOverwrittenByLaterFrames) {
+  const CameraIntrinsics k = TestIntrinsics();
+  const TriangleMesh slab = MakeBoxMesh({10.0, 10.0, 0.01});
+  auto render_at = [&](double z, int id) {
+    Scene scene;
+    scene.items.push_back({&slab, Translation(0, 0, z + 0.005), {0.5f, 0.5f, 0.5f}, id});
+    return Render(*context_, scene, Eigen::Isometry3d::Identity(), k);
+  };
+  auto expect_frame = [](const RenderOutput& out, double z, int id) {
+    EXPECT_NEAR(out.depth.at<float>(100, 100), z, 1e-3);
+    EXPECT_EQ(out.segmentation.at<int32_t>(100, 100), id);
+  };
+  RenderOutput a = render_at(0.5, 1);
+  cv::Mat a_depth_view = a.depth;  // a second reference to a's depth buffer
+  RenderOutput b = render_at(1.5, 2);
+  RenderOutput c = render_at(2.5, 3);
+  expect_frame(a, 0.5, 1);
+  expect_frame(b, 1.5, 2);
+  expect_frame(c, 2.5, 3);
+  a = RenderOutput();  // a's buffers are still referenced through a_depth_view
+  b = RenderOutput();
+  RenderOutput d = render_at(3.5, 4);
+  RenderOutput e = render_at(4.5, 5);
+  EXPECT_NEAR(a_depth_view.at<float>(100, 100), 0.5, 1e-3);
+  expect_frame(c, 2.5, 3);
+  expect_frame(d, 3.5, 4);
+  expect_frame(e, 4.5, 5);
+}
+
 // Every thread has its own context, of the same size (OSMesa shares window-system buffers of equal
 // size between contexts; each context's own framebuffer must keep them apart).
 TEST(RenderThreadsTest, ContextsOnTwoThreadsDoNotInterfere) {
