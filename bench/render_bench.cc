@@ -66,6 +66,11 @@ void BM_Render640x480All(benchmark::State& state) {
     benchmark::DoNotOptimize(out.rgb.data);
   }
   state.counters["items"] = static_cast<double>(table.scene.items.size());
+  // Fraction of pixels showing an object rather than the table or background (ids ≥ 10).
+  state.counters["object_px"] =
+      static_cast<double>(cv::countNonZero(out.segmentation >= 10)) / out.segmentation.total();
+  state.counters["geometry_px"] =
+      static_cast<double>(cv::countNonZero(out.segmentation >= 0)) / out.segmentation.total();
 }
 BENCHMARK(BM_Render640x480All)->Unit(benchmark::kMillisecond);
 

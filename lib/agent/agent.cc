@@ -9,6 +9,7 @@ KeypointCommand ToWorld(const Isometry3& X_WN, const KeypointCommand& c) {
   out.V_WK_W = ReExpress(X_WN.linear(), c.V_WK_W);
   out.F_K_W = ReExpress(X_WN.linear(), c.F_K_W);
   out.X_WK_ref = X_WN * c.X_WK_ref;
+  out.R_W_gains = X_WN.linear() * c.R_W_gains;
   return out;
 }
 

@@ -30,6 +30,12 @@ struct KeypointCommand {
   Vector6 V_WK_W = Vector6::Zero();  // desired [ω; v] of K (rad/s, m/s); kImpedance: reference velocity
   Vector6 F_K_W = Vector6::Zero();   // [τ; f] applied by K on the world, at K (N·m, N); kImpedance: feedforward
   Isometry3 X_WK_ref = Isometry3::Identity();  // kImpedance: reference pose of K
+  // kImpedance gains, diagonal in the frame whose orientation in W is R_W_gains:
+  // [rotational (N·m/rad); translational (N/m)] stiffness and [N·m·s/rad; N·s/m] damping.
+  // A negative entry takes the controller's default for that axis.
+  Vector6 stiffness = Vector6::Constant(-1);
+  Vector6 damping = Vector6::Constant(-1);
+  Matrix3 R_W_gains = Matrix3::Identity();
 };
 
 // The robot's measured state with the link poses from CalcLinkPoses for that q.

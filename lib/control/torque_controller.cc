@@ -13,14 +13,21 @@ VectorX CalcJointTorques(const Matrix6X& J_WK_W, const Vector6& F_K_W, const Vec
 
 Vector6 CalcImpedanceWrench(const TorqueControllerParams& p, const Isometry3& X_WK, const Vector6& V_WK_W,
                             const KeypointCommand& command) {
-  const Vector3 rot_err_W = RotationToAxisAngle(command.X_WK_ref.linear() * X_WK.linear().transpose());
-  const Vector3 pos_err_W = command.X_WK_ref.translation() - X_WK.translation();
-  const Vector6 dV = command.V_WK_W - V_WK_W;
-  const Vector3 tau = p.rotational_stiffness_Nm_per_rad.cwiseProduct(rot_err_W) +
-                      p.rotational_damping_Nms.cwiseProduct(Angular(dV));
-  const Vector3 f = p.translational_stiffness_N_per_m.cwiseProduct(pos_err_W) +
-                    p.translational_damping_Ns_per_m.cwiseProduct(Linear(dV));
-  return Spatial(tau, f) + command.F_K_W;
+  Vector6 K, D;
+  K << p.rotational_stiffness_Nm_per_rad, p.translational_stiffness_N_per_m;
+  D << p.rotational_damping_Nms, p.translational_damping_Ns_per_m;
+  for (int i = 0; i < 6; ++i) {
+    if (command.stiffness[i] >= 0) K[i] = command.stiffness[i];
+    if (command.damping[i] >= 0) D[i] = command.damping[i];
+  }
+  // Errors expressed in the gains frame Γ, where K and D are diagonal.
+  const Matrix3& R_WG = command.R_W_gains;
+  const Vector3 rot_err = R_WG.transpose() * RotationToAxisAngle(command.X_WK_ref.linear() * X_WK.linear().transpose());
+  const Vector3 pos_err = R_WG.transpose() * (command.X_WK_ref.translation() - X_WK.translation());
+  const Vector6 dV = ReExpress(R_WG.transpose(), command.V_WK_W - V_WK_W);
+  const Vector3 tau = K.head<3>().cwiseProduct(rot_err) + D.head<3>().cwiseProduct(Angular(dV));
+  const Vector3 f = K.tail<3>().cwiseProduct(pos_err) + D.tail<3>().cwiseProduct(Linear(dV));
+  return Spatial(R_WG * tau, R_WG * f) + command.F_K_W;
 }
 
 JointCommand TorqueController::Calc(const RobotModel& model, const RobotState& state, const AttachedFrame& K,

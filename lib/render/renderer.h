@@ -51,7 +51,8 @@ struct CameraIntrinsics {
 /// One mesh instance to draw. `mesh` is not owned and must outlive the Render call. X_WM is the
 /// pose of the mesh frame M in W, `rgb` its diffuse colour (each channel in [0, 1]), and
 /// `segmentation_id` the value its pixels take in the segmentation image, in
-/// [-1, kMaxSegmentationId]; -1 makes the item occlude but read as background.
+/// [-1, kMaxSegmentationId]; -1 makes the item occlude but read as background. Back faces of
+/// meshes with `closed` set are culled.
 struct RenderItem {
   const TriangleMesh* mesh = nullptr;
   Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
@@ -92,7 +93,8 @@ struct RenderOutput {
   /// right colours).
   cv::Mat rgb;
   /// CV_32FC1: z of the surface point in C (metres along the optical axis, not the ray length);
-  /// exactly 0 where there is no geometry within [near_m, far_m].
+  /// exactly 0 where there is no geometry within [near_m, far_m] (geometry outside that range is
+  /// clipped away, so what lies behind it shows through).
   cv::Mat depth;
   /// CV_32SC1: the segmentation_id of the RenderItem seen at each pixel, -1 for background.
   cv::Mat segmentation;
@@ -125,7 +127,12 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
 /// used by one thread at a time. Give every rendering thread its own OsmesaContext (rendering into
 /// it makes it current on that thread); contexts do not share state. The framebuffer is a
 /// per-context GL framebuffer object, not OSMesa's window-system buffer, because OSMesa shares the
-/// latter between all contexts of equal size and format.
+/// latter between all contexts of equal size and format. To hand a context over to another
+/// thread, stop using it on the first thread before using it on the second.
+///
+/// Mesa's llvmpipe rasterises each context with its own pool of worker threads, one per core by
+/// default; the LP_NUM_THREADS environment variable (read when the first context is created)
+/// caps it, e.g. when several rendering threads share few cores.
 class OsmesaContext {
  public:
   /// Creates a compatibility-profile context and a width × height framebuffer. Throws
@@ -166,8 +173,8 @@ class OsmesaContext {
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& p_WEye, const Eigen::Vector3d& p_WTarget,
                          const Eigen::Vector3d& up_W = Eigen::Vector3d::UnitZ());
 
-/// Writes `image` as PNG (8-bit 1/3/4 channels in OpenCV's BGR(A) order, or 16-bit 1 channel),
-/// PNG regardless of the extension of `path`. Throws std::runtime_error naming `path` on failure.
+/// Writes `image` as PNG (8- or 16-bit, 1, 3 or 4 channels in OpenCV's BGR(A) order) with
+/// OpenCV's default (fast) compression, PNG regardless of the extension of `path`. Throws std::runtime_error naming `path` on failure.
 void WritePng(const cv::Mat& image, const std::string& path);
 
 /// Converts a CV_32F depth image in metres to CV_16UC1 millimetres (rounded); pixels that are 0,
