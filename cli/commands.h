@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "robot/robot_model.h"
 
@@ -11,8 +12,17 @@ struct DemoOptions {
   std::string out_dir = "results/demo";
 };
 
+struct RunOptions {
+  std::string scenario;
+  std::string out_dir;  // default results/<scenario name>
+  bool quiet = false;
+};
+
 // Each returns the process exit code; InputError propagates (→ exit code 2).
 int RunDemo(const DemoOptions& options);
 int RunRobotInfo(const std::string& urdf);
+int RunRun(const RunOptions& options);
+int RunValidate(const std::string& scenario);
+int RunTable(const std::vector<std::string>& dirs);
 
 }  // namespace kpam2::cli

@@ -18,6 +18,20 @@ int main(int argc, char** argv) {
   demo_cmd->add_option("--urdf", demo.urdf, "Robot URDF")->capture_default_str();
   demo_cmd->add_option("--out", demo.out_dir, "Directory for the demo render (created)")->capture_default_str();
 
+  kpam2::cli::RunOptions run;
+  CLI::App* run_cmd = app.add_subcommand("run", "Run a scenario: every method on the same draws; trials, tables, renders");
+  run_cmd->add_option("scenario", run.scenario, "Scenario JSON")->required();
+  run_cmd->add_option("--out", run.out_dir, "Output directory (default results/<scenario name>)");
+  run_cmd->add_flag("--quiet", run.quiet, "No progress lines");
+
+  std::string validate_path;
+  CLI::App* validate_cmd = app.add_subcommand("validate", "Check a scenario without running it");
+  validate_cmd->add_option("scenario", validate_path, "Scenario JSON")->required();
+
+  std::vector<std::string> table_dirs;
+  CLI::App* table_cmd = app.add_subcommand("table", "Rebuild the tables from one or more result directories");
+  table_cmd->add_option("dirs", table_dirs, "Directories holding trials.jsonl")->required();
+
   std::string urdf;
   CLI::App* robot_cmd = app.add_subcommand("robot", "Load a robot URDF, check it and print its joints");
   robot_cmd->add_option("urdf", urdf, "URDF file")->required();
@@ -31,6 +45,9 @@ int main(int argc, char** argv) {
   try {
     if (*demo_cmd) return kpam2::cli::RunDemo(demo);
     if (*robot_cmd) return kpam2::cli::RunRobotInfo(urdf);
+    if (*run_cmd) return kpam2::cli::RunRun(run);
+    if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
+    if (*table_cmd) return kpam2::cli::RunTable(table_dirs);
   } catch (const kpam2::InputError& e) {
     std::fprintf(stderr, "kpam2: error: %s\n", e.what());
     return 2;

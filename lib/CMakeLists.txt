@@ -14,6 +14,8 @@ add_library(kpam2_core STATIC
   control/torque_controller.cc
   perception/kinematic_tracker.cc
   agent/agent.cc
+  agent/insertion_agent.cc
+  agent/open_loop_agent.cc
 )
 target_include_directories(kpam2_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
@@ -33,3 +35,14 @@ add_subdirectory(render)
 add_library(kpam2_viz STATIC viz/world_scene.cc)
 target_include_directories(kpam2_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_viz PUBLIC kpam2_sim kpam2_render)
+add_subdirectory(objects)
+add_subdirectory(experiment)
+
+# The trial runner and the peg-hole task (needs the simulator, the objects, the tables, renders).
+add_library(kpam2_experiment STATIC
+  experiment/draws.cc
+  experiment/peg_hole_task.cc
+  experiment/runner.cc
+)
+target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz)

@@ -4,6 +4,8 @@
 
 namespace kpam2 {
 
+Vector6 ReExpressWrench(const Matrix3& R_NK, const Vector6& F_K_K) { return ReExpress(R_NK, F_K_K); }
+
 KeypointCommand ToWorld(const Isometry3& X_WN, const KeypointCommand& c) {
   KeypointCommand out = c;
   out.V_WK_W = ReExpress(X_WN.linear(), c.V_WK_W);

@@ -14,6 +14,7 @@ namespace kpam2 {
 
 struct AgentInput {
   double time_s = 0;
+  double dt_s = 1e-3;                         // control period
   std::vector<OrientedKeypoint> keypoints_N;  // X_NK of each perceived keypoint
   Vector6 F_K_K = Vector6::Zero();            // wrench at the primary keypoint, in K
 };
@@ -30,6 +31,9 @@ class Agent {
   // Called once per control step. Agents are per-trial objects and may keep phase state.
   virtual AgentOutput Step(const AgentInput& input) = 0;
 };
+
+// Re-expresses a wrench given in K (F_K_K, at K) in N's axes (still at K): R_NK applied.
+Vector6 ReExpressWrench(const Matrix3& R_NK, const Vector6& F_K_K);
 
 // Re-expresses an agent's command from N to W given X_WN.
 KeypointCommand ToWorld(const Isometry3& X_WN, const KeypointCommand& command_N);

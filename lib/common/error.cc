@@ -18,6 +18,18 @@ InputError::InputError(std::string file, std::string where, std::string what)
       where_(std::move(where)),
       detail_(std::move(what)) {}
 
+void InputErrors::Add(const std::string& file, const std::string& where, const std::string& what) {
+  errors_.emplace_back(file, where, what);
+}
+
+void InputErrors::ThrowIfAny() const {
+  if (errors_.empty()) return;
+  if (errors_.size() == 1) throw errors_.front();
+  std::string all = std::to_string(errors_.size()) + " errors:";
+  for (const auto& e : errors_) all += std::string("\n  ") + e.what();
+  throw InputError(errors_.front().file(), errors_.front().where(), all);
+}
+
 void AbortInvariant(const char* condition, const char* file, int line, const std::string& message) {
   std::fprintf(stderr, "kpam2: internal invariant broken at %s:%d: %s: %s\n", file, line, condition,
                message.c_str());

@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace kpam2 {
 
@@ -21,6 +22,21 @@ class InputError : public std::runtime_error {
   std::string file_;
   std::string where_;
   std::string detail_;
+};
+
+// Collects input errors so that a validator can report all of them at once.
+class InputErrors {
+ public:
+  void Add(const std::string& file, const std::string& where, const std::string& what);
+  bool empty() const { return errors_.empty(); }
+  size_t size() const { return errors_.size(); }
+  const std::vector<InputError>& errors() const { return errors_; }
+  // Throws an InputError whose message lists every collected error, one per line; the first
+  // error's file and pointer are its file() and where(). No-op when empty.
+  void ThrowIfAny() const;
+
+ private:
+  std::vector<InputError> errors_;
 };
 
 [[noreturn]] void AbortInvariant(const char* condition, const char* file, int line, const std::string& message);

@@ -95,6 +95,12 @@ double CalcSubtreeMass(const RobotModel& model, int link) {
 
 namespace kpam2 {
 
+namespace {
+bool err_norm_for_posture(double position_error_m, double rotation_error_rad) {
+  return position_error_m > 1e-4 || std::abs(rotation_error_rad) > 1e-3;
+}
+}  // namespace
+
 IkResult SolveInverseKinematics(const RobotModel& model, const Isometry3& X_WB, int link, const Isometry3& X_LF,
                                 const Isometry3& X_WF_target, const VectorX& q_seed, int max_iterations) {
   IkResult r;
@@ -121,7 +127,9 @@ IkResult SolveInverseKinematics(const RobotModel& model, const Isometry3& X_WB, 
     const MatrixX Jpinv = Jc.transpose() * (Jc * Jc.transpose() + lambda * lambda * Matrix6::Identity()).inverse();
     // Secondary task in the null space: stay near the seed posture (elbow and wrist as seeded).
     VectorX posture(chain.size());
-    for (size_t k = 0; k < chain.size(); ++k) posture[k] = 0.2 * (q_seed[chain[k]] - r.q[chain[k]]);
+    // The damped null-space projector is not exact: drop the posture term once near the target.
+    const double posture_gain = err_norm_for_posture(v.norm(), aa.angle()) ? 0.2 : 0.0;
+    for (size_t k = 0; k < chain.size(); ++k) posture[k] = posture_gain * (q_seed[chain[k]] - r.q[chain[k]]);
     const MatrixX N = MatrixX::Identity(chain.size(), chain.size()) - Jpinv * Jc;
     const VectorX dq = Jpinv * err + N * posture;
     for (size_t k = 0; k < chain.size(); ++k) {

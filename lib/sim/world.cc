@@ -89,6 +89,7 @@ struct World::Impl {
   std::vector<Vector6> tool_V_prev;     // V_WCm_W of each at the previous step
   bool have_prev = false;
   Vector6 F_S_S = Vector6::Zero();
+  Vector6 contact_W = Vector6::Zero();
   double max_penetration = 0;
 
   Impl(const RobotModel& r, const Isometry3& X, const WorldParams& p, const std::string& sj)
@@ -316,6 +317,7 @@ struct World::Impl {
         tau_W += (p - p_WS).cross(f_on_tool);
       }
     }
+    contact_W = Spatial(tau_W, f_W);
     // Gravity minus inertial forces of each tool link.
     const std::vector<Vector6> V_now = ToolComVelocities(X_WL, v);
     for (size_t k = 0; k < tool_links.size(); ++k) {
@@ -478,6 +480,7 @@ const BodySpec& World::BodySpecOf(int body) const { return impl_->bodies.at(body
 int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
 bool World::IsAttached(int body) const { return impl_->bodies.at(body).attached; }
 Vector6 World::CalcSensorWrench() const { return impl_->F_S_S; }
+Vector6 World::tool_contact_wrench_W() const { return impl_->contact_W; }
 int World::sensor_link() const { return impl_->sensor_link; }
 double World::last_max_penetration_m() const { return impl_->max_penetration; }
 

@@ -108,6 +108,9 @@ class World {
   // last step: contact forces + gravity − inertial forces of the tool subtree. A 1 kg tool at rest
   // reads f = m g (pointing down in W).
   Vector6 CalcSensorWrench() const;
+  // The net contact force [τ about S; f] on the tool side (gripper and attached bodies) from
+  // everything else over the last step, in W: what the wrist sensor sees of contact.
+  Vector6 tool_contact_wrench_W() const;
   int sensor_link() const;
 
   // Contacts of the last step (robot–body and body–body).

@@ -1,0 +1,244 @@
+#include "experiment/peg_hole_task.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "common/error.h"
+#include "perception/kinematic_tracker.h"
+#include "robot/kinematics.h"
+
+namespace kpam2::experiment {
+namespace {
+
+constexpr double kTableThickness = 0.04;
+constexpr double kForceWindow_s = 0.010;   // force limits are judged on a 10 ms mean
+constexpr double kPayloadId_s = 0.10;      // payload identification at rest before the trial
+constexpr double kJointLimitMargin = 0.005;  // rad: touching a limit this closely is a failure
+constexpr double kHoldAfterDone_s = 0.3;
+
+sim::BodySpec FromInstance(const objects::ObjectInstance& o, const Isometry3& X_WO) {
+  sim::BodySpec b;
+  b.name = o.name;
+  b.collision = o.collision;
+  for (auto& g : b.collision) g.rgba = o.rgba;
+  if (!o.render_mesh_path.empty()) {
+    Geometry vis;
+    vis.shape = Geometry::Shape::kMesh;
+    vis.mesh_path = o.render_mesh_path;
+    vis.rgba = o.rgba;
+    b.visual = {vis};
+  }
+  b.inertia = o.inertia;
+  b.X_WO = X_WO;
+  b.friction = 0.3;
+  return b;
+}
+
+// Radius of the largest circle inside the section polygon about its origin (the apothem).
+double Inradius(const std::vector<Eigen::Vector2d>& poly) {
+  double r = 1e9;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d a = poly[i], b = poly[(i + 1) % poly.size()];
+    const Eigen::Vector2d e = (b - a).normalized();
+    const Eigen::Vector2d n(e.y(), -e.x());
+    r = std::min(r, std::abs(n.dot(a)));
+  }
+  return poly.empty() ? 0.0 : r;
+}
+
+RobotState Measure(const sim::World& w) {
+  RobotState s;
+  s.q = w.q();
+  s.v = w.v();
+  s.X_WL = CalcLinkPoses(w.robot(), w.X_WB(), s.q);
+  return s;
+}
+
+void Apply(sim::World& w, const JointCommand& c, const VectorX& hold_q) {
+  std::vector<JointMode> modes(w.robot().num_positions(), JointMode::kPosition);
+  VectorX cmd = hold_q;
+  for (size_t k = 0; k < c.joints.size(); ++k) {
+    modes[c.joints[k]] = c.mode;
+    cmd[c.joints[k]] = c.values[k];
+  }
+  w.SetJointModes(modes);
+  w.SetJointCommand(cmd);
+}
+
+}  // namespace
+
+PegHoleScene BuildPegHoleScene(sim::World& world, const PegHoleTrialSetup& s) {
+  PegHoleScene scene;
+  sim::BodySpec table;
+  table.name = "table";
+  Geometry top;
+  top.size = Vector3(1.4, 1.6, kTableThickness);
+  top.X_LG.translation() = Vector3(0.4, 0, -kTableThickness / 2);
+  top.rgba = Eigen::Vector4d(0.55, 0.42, 0.30, 1);
+  table.collision = {top};
+  table.friction = 0.5;
+  world.AddBody(table);
+  scene.hole_body = world.AddBody(FromInstance(*s.hole, s.X_WH));
+  scene.peg_body = world.AddBody(FromInstance(*s.peg, Isometry3(Eigen::Translation3d(0, 1.5, 1.0))));
+  world.AttachBody(scene.peg_body, ArmFrames{}.tool_link, s.X_GO);
+  return scene;
+}
+
+PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup& s, Agent& agent,
+                               const FrameHook& hook) {
+  KPAM2_DEMAND(s.peg && s.hole, "trial setup without objects");
+  PegHoleOutcome out;
+  sim::World world(robot, Isometry3::Identity(), s.sim);
+  const PegHoleScene scene = BuildPegHoleScene(world, s);
+  const RobotModel& mw = world.robot();  // with the peg attached: the physics, not the controller
+  const int tool = mw.LinkIndex(ArmFrames{}.tool_link);
+  const int peg_link = mw.LinkIndex(s.peg->name);
+  const int sensor = world.sensor_link();
+  const double dt = s.sim.time_step_s;
+  const double g = -s.sim.gravity_W.z();
+
+  // Start: the perceived peg_end above the perceived hole_top, upright relative to it.
+  const Matrix3 upright = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  Isometry3 X_HK_start = Isometry3::Identity();
+  X_HK_start.linear() = upright;
+  X_HK_start.translation() = Vector3(0, 0, s.approach_height_m);
+  const Isometry3 X_WK_start = s.X_WH_est * X_HK_start;
+  VectorX seed = VectorX::Zero(robot.num_positions());
+  seed[1] = 0.5;
+  seed[3] = -1.6;
+  seed[5] = 1.0;
+  seed[0] = std::atan2(X_WK_start.translation().y(), X_WK_start.translation().x());
+  const IkResult ik = SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link),
+                                             s.X_GK_est, X_WK_start, seed, 400);
+  if (!ik.converged) {
+    out.failure = Failure::kJointLimit;
+    out.detail = "no start configuration within the joint limits";
+    return out;
+  }
+  world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
+  if (hook) hook(world, "first");
+
+  // Payload identification: hold still, read the sensor, subtract the gripper's own weight. The
+  // controller's model gets that mass at the tool frame; it never sees the true peg.
+  const int n = robot.num_positions();
+  world.SetJointModes(std::vector<JointMode>(n, JointMode::kPosition));
+  world.SetJointCommand(ik.q);
+  std::mt19937_64 sensor_rng(s.sensor_seed);
+  FtSensorState sensor_state;
+  Vector3 f_sum = Vector3::Zero();
+  int f_count = 0;
+  try {
+    for (double t = 0; t < kPayloadId_s; t += dt) {
+      world.Step();
+      const Vector6 F = MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      f_sum += world.CalcLinkPoseFromSim(sensor).linear() * Linear(F);
+      ++f_count;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.failure = Failure::kSimDiverged;
+    out.detail = e.what();
+    return out;
+  }
+  const double gripper_mass = CalcSubtreeMass(robot, robot.ChildLinkOfJoint(ArmFrames{}.sensor_joint));
+  const double payload = std::max(0.0, -f_sum.z() / f_count / g - gripper_mass);
+  SpatialInertia payload_inertia;
+  payload_inertia.mass = payload;
+  payload_inertia.I_Cm_L = Matrix3::Identity() * 1e-5;
+  const RobotModel controller_model =
+      robot.WithAttachedBody(ArmFrames{}.tool_link, "payload_estimate", Isometry3::Identity(), payload_inertia, {}, {});
+
+  const KinematicKeypointTracker perception(tool, sensor, "peg_end", s.X_GK_est, {{"hole_top", s.X_WH_est}});
+  const TorqueController controller(s.controller);
+  const AttachedFrame K{tool, s.X_GK_est};
+  const Isometry3 X_NW = s.X_WH_est.inverse();
+  const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
+  const std::vector<int> arm = robot.ChainPositions(tool);
+
+  std::deque<double> window;
+  double window_sum = 0;
+  const size_t window_n = std::max<size_t>(1, static_cast<size_t>(std::lround(kForceWindow_s / dt)));
+  double done_at = -1;
+  const double t_start = world.time_s();
+  try {
+    while (world.time_s() - t_start < s.time_limit_s) {
+      SensorReadings r;
+      r.time_s = world.time_s() - t_start;
+      r.robot = Measure(world);
+      r.F_S_S = MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      const PerceivedKeypoints p = perception.Calc(robot, r);
+      AgentInput in;
+      in.time_s = r.time_s;
+      in.dt_s = dt;
+      for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
+      in.F_K_K = p.F_K_K;
+      const AgentOutput a = agent.Step(in);
+      out.last_phase = a.phase;
+      const KeypointCommand cmd_W = ToWorld(s.X_WH_est, a.command_N);
+      RobotState rc = r.robot;
+      rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
+      Apply(world, controller.Calc(controller_model, rc, K, cmd_W, dt), ik.q);
+      world.Step();
+
+      // What the physics did this step.
+      // The net contact force on the tool side (peg and gripper), as the wrist sensor would see it.
+      const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
+      window.push_back(contact_N);
+      window_sum += contact_N;
+      if (window.size() > window_n) {
+        window_sum -= window.front();
+        window.pop_front();
+      }
+      out.peak_force_N = std::max(out.peak_force_N, window_sum / window.size());
+      out.peak_penetration_m = std::max(out.peak_penetration_m, world.last_max_penetration_m());
+      if (out.peak_force_N > s.force_limit_N) {
+        out.failure = Failure::kForceLimit;
+        break;
+      }
+      const VectorX q = world.q();
+      bool at_limit = false;
+      for (int i : arm) at_limit |= q[i] < q_lo[i] + kJointLimitMargin || q[i] > q_hi[i] - kJointLimitMargin;
+      if (at_limit) {
+        out.failure = Failure::kJointLimit;
+        break;
+      }
+      if (a.done && done_at < 0) done_at = world.time_s();
+      if (done_at >= 0 && world.time_s() - done_at > kHoldAfterDone_s) break;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.failure = Failure::kSimDiverged;
+    out.detail = std::string(sim::ToString(e.reason())) + ": " + e.what();
+  }
+  out.sim_time_s = world.time_s() - t_start;
+
+  // Score from the true state.
+  const Isometry3 X_WK_true = world.CalcLinkPoseFromSim(peg_link) * s.peg->X_OK.at("peg_end");
+  const Vector3 p_HK = s.X_WH.inverse() * X_WK_true.translation();
+  out.final_depth_m = -p_HK.z();
+  out.final_lateral_m = p_HK.head<2>().norm();
+  const double opening = Inradius(s.hole->section_xy);
+  const bool inside = out.final_lateral_m <= (opening > 0 ? opening : 1e9);
+  if (out.failure == Failure::kSimDiverged) return out;
+  if (hook) hook(world, "last");
+  out.success = out.failure == Failure::kNone && out.final_depth_m >= s.success_depth_m && inside;
+  if (out.success) return out;
+  // Why it failed, from where the peg ended up.
+  // No overlap: the tip's footprint and the opening are disjoint (the alignment error exceeded
+  // both half-widths); otherwise a peg that did not enter collided with the fixture around it.
+  Failure geometric;
+  if (out.final_depth_m > 0.001 && inside)
+    geometric = Failure::kJam;
+  else if (out.final_lateral_m > opening + Inradius(s.peg->section_xy))
+    geometric = Failure::kNoOverlap;
+  else
+    geometric = Failure::kCollisionWithFixture;
+  if (out.failure == Failure::kNone) {
+    out.failure = geometric;
+    if (done_at < 0) out.detail = "time limit reached";
+  } else if (out.detail.empty()) {
+    out.detail = "peg state: " + ToString(geometric);
+  }
+  return out;
+}
+
+}  // namespace kpam2::experiment

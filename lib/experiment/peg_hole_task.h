@@ -1,0 +1,66 @@
+// The peg-hole task's trial lifecycle (ManiSkill-style: load the scene, initialise from the trial's
+// draws, step, evaluate). The method under test is an Agent; the task never asks which one.
+//
+// Ground truth (the true grasp X_GO and the true hole pose X_WH) builds the world and scores the
+// trial; the agent sees only the perceived keypoints (X_GK_est, X_WH_est) tracked by kinematics
+// and the wrist sensor re-expressed at the perceived keypoint.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "agent/agent.h"
+#include "control/torque_controller.h"
+#include "experiment/trial_record.h"
+#include "objects/object_instance.h"
+#include "sensing/ft_sensor.h"
+#include "sim/world.h"
+
+namespace kpam2::experiment {
+
+struct PegHoleTrialSetup {
+  const objects::ObjectInstance* peg = nullptr;
+  const objects::ObjectInstance* hole = nullptr;
+  Isometry3 X_GO = Isometry3::Identity();      // true grasp: the peg frame O in the tool frame G
+  Isometry3 X_WH = Isometry3::Identity();      // true hole frame (= hole_top) in W
+  Isometry3 X_GK_est = Isometry3::Identity();  // perceived peg_end in G (one noisy detection)
+  Isometry3 X_WH_est = Isometry3::Identity();  // perceived hole_top in W (one noisy detection)
+  double approach_height_m = 0.03;             // start: perceived peg_end this far above perceived hole_top
+  double time_limit_s = 20.0;
+  double success_depth_m = 0.015;
+  double force_limit_N = 50.0;
+  double clearance_m = 0.0002;
+  sim::WorldParams sim;
+  TorqueControllerParams controller;
+  FtSensorParams sensor;
+  std::uint64_t sensor_seed = 0;
+};
+
+// What the task measured; the runner adds ids and draws to make a TrialRecord.
+struct PegHoleOutcome {
+  bool success = false;
+  Failure failure = Failure::kNone;
+  std::string detail;
+  double final_depth_m = 0;
+  double final_lateral_m = 0;
+  double peak_force_N = 0;
+  double peak_penetration_m = 0;
+  double sim_time_s = 0;
+  std::string last_phase;
+};
+
+// Called at the first and last frame (and never otherwise) with the world, for renders.
+using FrameHook = std::function<void(const sim::World& world, const char* which)>;
+
+PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup& setup, Agent& agent,
+                               const FrameHook& hook = {});
+
+// Builds the scene of a trial (table, hole at X_WH, peg attached at X_GO) with the arm at `q`.
+// Exposed for tests and renders.
+struct PegHoleScene {
+  int hole_body = -1;
+  int peg_body = -1;
+};
+PegHoleScene BuildPegHoleScene(sim::World& world, const PegHoleTrialSetup& setup);
+
+}  // namespace kpam2::experiment

@@ -1,0 +1,108 @@
+// A scenario: everything that defines an experiment, as typed structs with defaults (SI units in
+// the structs; the JSON carries units in its key names: _mm, _deg, _s, _N). Parsed strictly and
+// validated once at the boundary; saved back fully resolved next to the results.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "objects/peg_hole.h"
+#include "sim/world.h"
+
+namespace kpam2::experiment {
+
+// A uniform range [lo, hi]; lo == hi is a constant.
+struct Range {
+  double lo = 0;
+  double hi = 0;
+};
+
+// Where an object instance comes from: exactly one of the three.
+struct InstanceSpec {
+  std::string name;                          // instance name in the records
+  std::string catalog;                       // a name from objects/pegs/ (objects/pegs/<name>.json)
+  std::optional<objects::PegParams> params;  // generated from parameters given inline
+  std::string mesh_path;                     // a convex peg mesh (any assimp format) …
+  std::string keypoints_path;                // … with its keypoint file
+  double mesh_density_kg_m3 = 1240.0;        // mesh instances: density over the mesh volume (PLA)
+  bool tuned_on = false;                     // the agent was tuned on this instance (for reporting)
+};
+
+// Perturbation of the grasp relative to the instance's nominal grasp X_OG_nominal, drawn per trial:
+// offsets of the gripper along and across the handle, rotations about each gripper axis.
+struct GraspPerturbation {
+  Range along_m;       // along the handle (gripper approach axis z)
+  Range across_m;      // across the handle, along the jaws' face (gripper y)
+  Range roll_rad;      // about gripper x (the closing direction)
+  Range pitch_rad;     // about gripper y
+  Range yaw_rad;       // about gripper z
+};
+
+struct PlacementPose {
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+};
+
+// Hole placements on the table: either ranges (drawn per trial) or an explicit list (cycled).
+struct Placement {
+  Range x_m{0.55, 0.55};
+  Range y_m{0.0, 0.0};
+  Range yaw_rad{0, 0};
+  std::vector<PlacementPose> list;  // non-empty: used instead of the ranges, trial i → list[i % n]
+};
+
+// Keypoint detection noise, applied once at grasp time (Sec. III-A): Gaussian position error
+// (isotropic, σ per axis) and a rotation about a uniformly random axis with Gaussian angle.
+struct DetectionNoise {
+  double position_sigma_m = 0;
+  double orientation_sigma_rad = 0;
+};
+
+struct PerceptionSpec {
+  DetectionNoise grasped;  // the peg_end keypoint in the gripper frame
+  DetectionNoise fixture;  // the hole_top keypoint in the world
+};
+
+// Methods: "closed_loop", "open_loop" (and later "pose_6dof"), each with its trial count.
+struct MethodSpec {
+  std::string name;
+  int trials = 0;
+};
+
+struct Scenario {
+  std::string source;                 // the file it was read from
+  std::string name;
+  std::string description;            // why these magnitudes, in words
+  std::string task = "peg_hole";
+  std::vector<InstanceSpec> instances;
+  // trial i uses instance i % instances.size() (so every method sees every instance equally)
+  GraspPerturbation grasp;
+  Placement placement;
+  PerceptionSpec perception;
+  objects::HoleParams hole;
+  std::vector<MethodSpec> methods;
+  std::uint64_t seed = 1;
+  double time_limit_s = 20.0;         // simulated time per trial
+  double success_depth_m = 0.015;     // peg_end this far below hole_top, inside the hole
+  double force_limit_N = 40.0;        // mean contact force over 10 ms beyond this: failure
+  double approach_height_m = 0.03;    // the trial starts with peg_end this far above hole_top
+  sim::WorldParams sim;
+  int renders = 2;                    // trials (of the first method) whose first/last frame is rendered
+};
+
+// Parses and validates a scenario file. Collects every error it finds (file, JSON pointer and
+// what was expected) and throws one InputError listing them all. Relative paths inside the file
+// are resolved against the file's directory and stored absolute; catalog names are checked
+// against `objects_dir` (the directory holding pegs/<name>.json). The key layout, units and
+// bounds are documented in scenarios/README.md. A top-level "kpam2" block is accepted and ignored.
+Scenario LoadScenario(const std::string& path, const std::string& objects_dir);
+
+// The scenario with every default filled in, as JSON text (stable key order, units in key names),
+// plus "kpam2": {"version", "git_revision"}. Loading it again gives the same Scenario.
+std::string ResolvedScenarioJson(const Scenario& scenario);
+
+// A stable hash (hex) of the resolved scenario without the kpam2 block.
+std::string ScenarioHash(const Scenario& scenario);
+
+}  // namespace kpam2::experiment

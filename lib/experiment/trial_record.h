@@ -1,0 +1,61 @@
+// One trial's outcome, as written to trials.jsonl. Everything in it comes from the scenario's
+// draws and the simulated state; wall-clock time goes elsewhere so the file is reproducible.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/notation.h"
+
+namespace kpam2::experiment {
+
+// Failure taxonomy (fixed): why a trial failed, decided from what the simulation did.
+enum class Failure {
+  kNone,
+  kJam,                   // stuck in the hole above the success depth: wedged, no progress
+  kNoOverlap,             // never entered the hole: the tip ended outside the opening
+  kCollisionWithFixture,  // hit the fixture's top or side away from the opening and stayed there
+  kForceLimit,            // contact force (10 ms mean) above the scenario's limit
+  kTimeout,               // time limit reached while still making progress
+  kJointLimit,            // the arm reached a joint limit
+  kSimDiverged,           // the physics became non-finite or exploded
+  kError,                 // an exception inside a method
+};
+std::string ToString(Failure failure);
+Failure FailureFromString(const std::string& s);  // throws std::invalid_argument
+
+struct TrialRecord {
+  int trial = 0;                  // index of the draw (shared by all methods)
+  std::string id;                 // stable id: "<method>/<trial>"
+  std::string task;
+  std::string method;
+  std::string instance;
+  bool instance_tuned_on = false;
+  std::uint64_t seed = 0;         // the trial's derived seed
+  bool success = false;
+  Failure failure = Failure::kNone;
+  std::string failure_detail;     // free text for the failure (e.g. the divergence reason)
+  // Draws.
+  Vector6 grasp_perturbation = Vector6::Zero();  // [along, across (m), roll, pitch, yaw (rad)]
+  Eigen::Vector3d placement = Eigen::Vector3d::Zero();  // [x (m), y (m), yaw (rad)]
+  double peg_keypoint_error_m = 0;     // |p error| of the perceived peg_end (gripper frame)
+  double peg_keypoint_error_rad = 0;
+  double hole_keypoint_error_m = 0;
+  double hole_keypoint_error_rad = 0;
+  // Outcome.
+  double final_depth_m = 0;       // peg_end below hole_top along the hole axis (true poses)
+  double final_lateral_m = 0;     // peg_end distance from the hole axis (true poses)
+  double peak_force_N = 0;        // peak 10 ms mean of the contact force on the peg
+  double peak_penetration_m = 0;  // deepest interpenetration in the trial
+  bool penetration_flag = false;  // peak penetration above half the clearance
+  double sim_time_s = 0;
+};
+
+// One line of JSON (no trailing newline), keys in a fixed order, numbers with fixed precision.
+std::string ToJsonLine(const TrialRecord& record);
+// Parses a line written by ToJsonLine. Throws InputError (file, line) on malformed input.
+TrialRecord FromJsonLine(const std::string& line, const std::string& file, int line_number);
+
+}  // namespace kpam2::experiment

@@ -1,0 +1,466 @@
+#include "experiment/scenario.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "common/error.h"
+#include "experiment_fixtures.h"
+
+namespace kpam2::experiment {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// A catalog of two pegs and a mesh peg next to the scenarios.
+class ScenarioTest : public testing::TempDirTest {
+ protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    Write("objects/pegs/peg_square_20.json",
+          R"({"name": "peg_square_20", "params": {"section": "square", "width_mm": 20, "length_mm": 80},
+              "notes": "test peg"})");
+    Write("objects/pegs/peg_hex_16.json",
+          R"({"name": "peg_hex_16", "params": {"section": "polygon", "sides": 6, "width_mm": 16, "length_mm": 70},
+              "notes": "test peg"})");
+    Write("scenarios/meshes/star.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    Write("scenarios/meshes/star_keypoints.json",
+          R"({"object": "star", "frame": "O", "keypoints": {"peg_end": {"position_m": [0, 0, 0],
+              "quaternion_wxyz": [1, 0, 0, 0]}}})");
+    Write("scenarios/meshes/handle_only.json",
+          R"({"object": "star", "frame": "O", "keypoints": {"handle": {"position_m": [0, 0, -0.05],
+              "quaternion_wxyz": [1, 0, 0, 0]}}})");
+  }
+  std::string objects() const { return Path("objects"); }
+
+  // The smallest valid scenario.
+  static json Minimal() {
+    return json::parse(R"({"name": "minimal", "instances": [{"catalog": "peg_square_20"}],
+                           "methods": [{"name": "closed_loop", "trials": 3}]})");
+  }
+  std::string WriteScenario(const json& j, const std::string& name = "scenarios/s.json") const {
+    return Write(name, j.dump(2));
+  }
+  // Loads Minimal() with `patch` merged in (RFC 7386: null deletes a key, arrays are replaced).
+  Scenario LoadPatched(const std::string& patch) const {
+    json j = Minimal();
+    j.merge_patch(json::parse(patch));
+    return LoadScenario(WriteScenario(j), objects());
+  }
+};
+
+TEST_F(ScenarioTest, MinimalScenarioTakesTheStructDefaults) {
+  const Scenario s = LoadScenario(WriteScenario(Minimal()), objects());
+  const Scenario d;
+  EXPECT_EQ(s.name, "minimal");
+  EXPECT_EQ(s.task, "peg_hole");
+  EXPECT_EQ(s.seed, d.seed);
+  ASSERT_EQ(s.instances.size(), 1u);
+  EXPECT_EQ(s.instances[0].name, "peg_square_20");  // defaults to the catalog name
+  EXPECT_EQ(s.instances[0].catalog, "peg_square_20");
+  EXPECT_FALSE(s.instances[0].params.has_value());
+  EXPECT_FALSE(s.instances[0].tuned_on);
+  ASSERT_EQ(s.methods.size(), 1u);
+  EXPECT_EQ(s.methods[0].trials, 3);
+  EXPECT_EQ(s.hole.clearance_m, objects::HoleParams{}.clearance_m);
+  EXPECT_EQ(s.placement.x_m.lo, d.placement.x_m.lo);
+  EXPECT_EQ(s.time_limit_s, d.time_limit_s);
+  EXPECT_EQ(s.success_depth_m, d.success_depth_m);
+  EXPECT_EQ(s.sim.time_step_s, sim::WorldParams{}.time_step_s);
+  EXPECT_EQ(s.sim.contact_slop_m, sim::WorldParams{}.contact_slop_m);
+  EXPECT_EQ(s.renders, d.renders);
+}
+
+TEST_F(ScenarioTest, ConvertsUnitsAndReadsRanges) {
+  const Scenario s = LoadPatched(R"({
+      "seed": 18446744073709551615,
+      "grasp": {"along_mm": [-2, 3], "roll_deg": 5},
+      "placement": {"x_mm": [500, 600], "yaw_deg": [-30, 30]},
+      "perception": {"grasped": {"position_sigma_mm": 0.5, "orientation_sigma_deg": 1}},
+      "hole": {"clearance_mm": 0.3, "depth_mm": 25},
+      "success_depth_mm": 12, "force_limit_N": 35, "time_limit_s": 10,
+      "sim": {"time_step_s": 0.0005, "contact_slop_mm": 0.001, "gravity_mps2": [0, 0, -9.8]}})");
+  EXPECT_EQ(s.seed, 18446744073709551615ULL);
+  EXPECT_DOUBLE_EQ(s.grasp.along_m.lo, -0.002);
+  EXPECT_DOUBLE_EQ(s.grasp.along_m.hi, 0.003);
+  EXPECT_DOUBLE_EQ(s.grasp.roll_rad.lo, 5 * kDeg);
+  EXPECT_DOUBLE_EQ(s.grasp.roll_rad.hi, 5 * kDeg);
+  EXPECT_DOUBLE_EQ(s.placement.x_m.lo, 0.5);
+  EXPECT_DOUBLE_EQ(s.placement.x_m.hi, 0.6);
+  EXPECT_DOUBLE_EQ(s.placement.yaw_rad.lo, -30 * kDeg);
+  EXPECT_DOUBLE_EQ(s.perception.grasped.position_sigma_m, 0.0005);
+  EXPECT_DOUBLE_EQ(s.perception.grasped.orientation_sigma_rad, kDeg);
+  EXPECT_DOUBLE_EQ(s.hole.clearance_m, 0.0003);
+  EXPECT_DOUBLE_EQ(s.hole.depth_m, 0.025);
+  EXPECT_DOUBLE_EQ(s.success_depth_m, 0.012);
+  EXPECT_EQ(s.force_limit_N, 35);
+  EXPECT_EQ(s.time_limit_s, 10);
+  EXPECT_EQ(s.sim.time_step_s, 0.0005);
+  EXPECT_DOUBLE_EQ(s.sim.contact_slop_m, 1e-6);
+  EXPECT_EQ(s.sim.gravity_W.z(), -9.8);
+}
+
+TEST_F(ScenarioTest, ReadsAllThreeInstanceSourcesWithPathsRelativeToTheScenario) {
+  const Scenario s = LoadPatched(R"({"instances": [
+      {"catalog": "peg_hex_16", "tuned_on": true},
+      {"name": "inline_rect", "params": {"section": "rectangle", "width_mm": 20, "depth_mm": 12, "length_mm": 90}},
+      {"mesh": "meshes/star.obj", "keypoints": "meshes/star_keypoints.json"}]})");
+  ASSERT_EQ(s.instances.size(), 3u);
+  EXPECT_EQ(s.instances[0].name, "peg_hex_16");
+  EXPECT_TRUE(s.instances[0].tuned_on);
+  ASSERT_TRUE(s.instances[1].params.has_value());
+  EXPECT_EQ(s.instances[1].params->section, objects::Section::kRectangle);
+  EXPECT_DOUBLE_EQ(s.instances[1].params->depth_m, 0.012);
+  EXPECT_EQ(s.instances[1].params->name, "inline_rect");
+  EXPECT_EQ(s.instances[2].name, "star");  // defaults to the mesh file's stem
+  EXPECT_EQ(s.instances[2].mesh_path, Path("scenarios/meshes/star.obj"));
+  EXPECT_EQ(s.instances[2].keypoints_path, Path("scenarios/meshes/star_keypoints.json"));
+}
+
+TEST_F(ScenarioTest, PlacementList) {
+  const Scenario s = LoadPatched(R"({"placement": {"list": [{"x_mm": 500, "y_mm": -100, "yaw_deg": 90},
+                                                            {"x_mm": 600, "y_mm": 100}]}})");
+  ASSERT_EQ(s.placement.list.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.placement.list[0].x_m, 0.5);
+  EXPECT_DOUBLE_EQ(s.placement.list[0].y_m, -0.1);
+  EXPECT_DOUBLE_EQ(s.placement.list[0].yaw_rad, 90 * kDeg);
+  EXPECT_EQ(s.placement.list[1].yaw_rad, 0);
+}
+
+TEST_F(ScenarioTest, TheNameDefaultsToTheFileName) {
+  json j = Minimal();
+  j.erase("name");
+  EXPECT_EQ(LoadScenario(WriteScenario(j, "scenarios/from_file.json"), objects()).name, "from_file");
+}
+
+// One bad field: the error names the file and the exact JSON pointer and says what was expected.
+struct BadCase {
+  const char* label;
+  const char* patch;    // merged into the minimal scenario
+  const char* pointer;  // where the error must point
+  const char* expected; // a fragment of the message
+  bool own_wording = true;  // false: the message comes from kpam2_objects (PegParamsFromJson)
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.label; }
+
+class BadScenario : public ScenarioTest, public ::testing::WithParamInterface<BadCase> {};
+
+TEST_P(BadScenario, NamesFilePointerAndExpectation) {
+  const BadCase& c = GetParam();
+  json j = Minimal();
+  j.merge_patch(json::parse(c.patch));
+  const std::string path = WriteScenario(j);
+  try {
+    LoadScenario(path, objects());
+    FAIL() << "no error for " << c.label;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_EQ(e.where(), c.pointer) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.expected), std::string::npos) << e.what();
+    if (c.own_wording) {
+      EXPECT_NE(e.detail().find("expected"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(std::string(e.what()).find(" errors:"), std::string::npos) << "more than one error: " << e.what();
+    EXPECT_NE(std::string(e.what()).find(path + ": at " + c.pointer + ": "), std::string::npos) << e.what();
+  }
+}
+
+const BadCase kBadCases[] = {
+    {"range element out of bounds", R"({"grasp": {"roll_deg": [0, 120]}})", "/grasp/roll_deg/1", "[-90, 90] (deg)"},
+    {"range reversed", R"({"grasp": {"pitch_deg": [5, -5]}})", "/grasp/pitch_deg", "lo <= hi"},
+    {"range as string", R"({"grasp": {"along_mm": "3"}})", "/grasp/along_mm", "two-element array [lo, hi]"},
+    {"range with three elements", R"({"grasp": {"across_mm": [1, 2, 3]}})", "/grasp/across_mm", "two-element"},
+    {"constant out of bounds", R"({"grasp": {"yaw_deg": -91}})", "/grasp/yaw_deg", "[-90, 90]"},
+    {"unknown nested key", R"({"grasp": {"rol_deg": 1}})", "/grasp/rol_deg", "roll_deg"},
+    {"unknown top-level key", R"({"trails": 5})", "/trails", "unknown key"},
+    {"key with a slash is escaped", R"({"sim": {"a/b~c": 1}})", "/sim/a~1b~0c", "unknown key"},
+    {"section not an object", R"({"grasp": 5})", "/grasp", "expected an object"},
+    {"negative seed", R"({"seed": -1})", "/seed", "integer in [0, 18446744073709551615]"},
+    {"fractional seed", R"({"seed": 1.5})", "/seed", "integer"},
+    {"unknown task", R"({"task": "usb_port"})", "/task", "peg_hole"},
+    {"bad scenario name", R"({"name": "my run!"})", "/name", "letters, digits"},
+    {"no instances", R"({"instances": []})", "/instances", "non-empty array"},
+    {"unknown catalog peg", R"({"instances": [{"catalog": "peg_nope"}]})", "/instances/0/catalog",
+     "peg_hex_16, peg_square_20"},
+    {"duplicate instance", R"({"instances": [{"catalog": "peg_square_20"}, {"catalog": "peg_square_20"}]})",
+     "/instances/1", "duplicate instance name"},
+    {"instance without a source", R"({"instances": [{"name": "a"}]})", "/instances/0", "exactly one of"},
+    {"instance with two sources",
+     R"({"instances": [{"catalog": "peg_square_20", "mesh": "meshes/star.obj", "keypoints": "meshes/star_keypoints.json"}]})",
+     "/instances/0", "exactly one of"},
+    {"missing mesh file", R"({"instances": [{"mesh": "meshes/nope.obj", "keypoints": "meshes/star_keypoints.json"}]})",
+     "/instances/0/mesh", "existing file"},
+    {"mesh without keypoints", R"({"instances": [{"mesh": "meshes/star.obj"}]})", "/instances/0/keypoints",
+     "missing required key"},
+    {"keypoints without peg_end",
+     R"({"instances": [{"mesh": "meshes/star.obj", "keypoints": "meshes/handle_only.json"}]})",
+     "/instances/0/keypoints", "peg_end"},
+    {"density on a catalog peg", R"({"instances": [{"catalog": "peg_square_20", "density_kg_m3": 1000}]})",
+     "/instances/0/density_kg_m3", "only with \"mesh\""},
+    {"inline params without a name", R"({"instances": [{"params": {"width_mm": 20}}]})", "/instances/0/name",
+     "required for inline params"},
+    {"inline params out of range", R"({"instances": [{"name": "p", "params": {"width_mm": 2}}]})",
+     "/instances/0/params/width_mm", "[8, 30]", false},
+    {"tuned_on not a bool", R"({"instances": [{"catalog": "peg_square_20", "tuned_on": "yes"}]})",
+     "/instances/0/tuned_on", "true or false"},
+    {"6-DOF baseline not yet", R"({"methods": [{"name": "pose_6dof", "trials": 5}]})", "/methods/0/name",
+     "not available yet"},
+    {"unknown method", R"({"methods": [{"name": "magic", "trials": 5}]})", "/methods/0/name",
+     "closed_loop, open_loop"},
+    {"zero trials", R"({"methods": [{"name": "closed_loop", "trials": 0}]})", "/methods/0/trials", "[1, 100000]"},
+    {"fractional trials", R"({"methods": [{"name": "open_loop", "trials": 2.5}]})", "/methods/0/trials", "integer"},
+    {"duplicate method",
+     R"({"methods": [{"name": "closed_loop", "trials": 2}, {"name": "closed_loop", "trials": 3}]})",
+     "/methods/1/name", "duplicate method"},
+    {"method without trials", R"({"methods": [{"name": "closed_loop"}]})", "/methods/0/trials",
+     "missing required key"},
+    {"no methods", R"({"methods": null})", "/methods", "missing required key"},
+    {"negative sigma", R"({"perception": {"grasped": {"position_sigma_mm": -0.5}}})",
+     "/perception/grasped/position_sigma_mm", "[0, 50] (mm)"},
+    {"sigma as string", R"({"perception": {"fixture": {"orientation_sigma_deg": "1"}}})",
+     "/perception/fixture/orientation_sigma_deg", "[0, 45] (deg)"},
+    {"zero clearance", R"({"hole": {"clearance_mm": 0}})", "/hole/clearance_mm", "(0, 10] (mm)"},
+    {"time step too large", R"({"sim": {"time_step_s": 0.05}})", "/sim/time_step_s", "[0.0001, 0.01]"},
+    {"zero solver iterations", R"({"sim": {"solver_iterations": 0}})", "/sim/solver_iterations", "[1, 1000]"},
+    {"gravity with two elements", R"({"sim": {"gravity_mps2": [0, 0]}})", "/sim/gravity_mps2", "three-element"},
+    {"success depth beyond hole depth", R"({"success_depth_mm": 40})", "/success_depth_mm", "at most the hole depth"},
+    {"zero success depth", R"({"success_depth_mm": 0})", "/success_depth_mm", "(0, 200] (mm)"},
+    {"negative time limit", R"({"time_limit_s": -1})", "/time_limit_s", "(0, 3600]"},
+    {"renders as bool", R"({"renders": true})", "/renders", "integer"},
+    {"empty placement list", R"({"placement": {"list": []}})", "/placement/list", "non-empty array"},
+    {"placement list entry without y", R"({"placement": {"list": [{"x_mm": 500}]}})", "/placement/list/0/y_mm",
+     "missing required key"},
+    {"placement list and ranges", R"({"placement": {"x_mm": 500, "list": [{"x_mm": 500, "y_mm": 0}]}})",
+     "/placement/x_mm", "not both"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadScenario, ::testing::ValuesIn(kBadCases),
+                         [](const ::testing::TestParamInfo<BadCase>& info) {
+                           std::string name;
+                           for (const char* c = info.param.label; *c; ++c) {
+                             name += std::isalnum(static_cast<unsigned char>(*c)) ? *c : '_';
+                           }
+                           return name;
+                         });
+
+TEST_F(ScenarioTest, ReportsEveryErrorAtOnce) {
+  json j = Minimal();
+  j.merge_patch(json::parse(R"({"seed": -1, "grasp": {"roll_deg": [0, 120]},
+                                "methods": [{"name": "closed_loop", "trials": 0}]})"));
+  const std::string path = WriteScenario(j);
+  try {
+    LoadScenario(path, objects());
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("3 errors:"), std::string::npos) << what;
+    for (const char* pointer : {"/seed", "/grasp/roll_deg/1", "/methods/0/trials"}) {
+      EXPECT_NE(what.find(path + ": at " + pointer + ": expected"), std::string::npos) << pointer << "\n" << what;
+    }
+    EXPECT_EQ(e.file(), path);
+    EXPECT_EQ(e.where(), "/seed");  // the first one
+  }
+}
+
+TEST_F(ScenarioTest, FileProblems) {
+  try {
+    LoadScenario(Path("nope.json"), objects());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), Path("nope.json"));
+    EXPECT_NE(e.detail().find("cannot open"), std::string::npos);
+  }
+  try {
+    LoadScenario(Write("bad.json", "{\"name\": \"x\",\n  \"seed\": }"), objects());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.detail().find("invalid JSON"), std::string::npos) << e.what();
+    EXPECT_NE(e.detail().find("line 2"), std::string::npos) << e.what();
+  }
+  try {
+    LoadScenario(Write("array.json", "[1, 2]"), objects());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "");
+    EXPECT_NE(e.detail().find("expected an object"), std::string::npos) << e.what();
+  }
+}
+
+void ExpectSamePeg(const objects::PegParams& a, const objects::PegParams& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.section, b.section);
+  EXPECT_EQ(a.sides, b.sides);
+  EXPECT_EQ(a.width_m, b.width_m);
+  EXPECT_EQ(a.depth_m, b.depth_m);
+  EXPECT_EQ(a.length_m, b.length_m);
+  EXPECT_EQ(a.chamfer_m, b.chamfer_m);
+  EXPECT_EQ(a.handle, b.handle);
+  EXPECT_EQ(a.handle_size_m, b.handle_size_m);
+  EXPECT_EQ(a.handle_offset_m, b.handle_offset_m);
+  EXPECT_EQ(a.density_kg_m3, b.density_kg_m3);
+}
+
+void ExpectSameRange(const Range& a, const Range& b, const char* what) {
+  EXPECT_EQ(a.lo, b.lo) << what;
+  EXPECT_EQ(a.hi, b.hi) << what;
+}
+
+// Exact equality of everything but `source`.
+void ExpectSameScenario(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.description, b.description);
+  EXPECT_EQ(a.task, b.task);
+  ASSERT_EQ(a.instances.size(), b.instances.size());
+  for (size_t i = 0; i < a.instances.size(); ++i) {
+    const auto &x = a.instances[i], &y = b.instances[i];
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.catalog, y.catalog);
+    ASSERT_EQ(x.params.has_value(), y.params.has_value());
+    if (x.params) ExpectSamePeg(*x.params, *y.params);
+    EXPECT_EQ(x.mesh_path, y.mesh_path);
+    EXPECT_EQ(x.keypoints_path, y.keypoints_path);
+    EXPECT_EQ(x.mesh_density_kg_m3, y.mesh_density_kg_m3);
+    EXPECT_EQ(x.tuned_on, y.tuned_on);
+  }
+  ExpectSameRange(a.grasp.along_m, b.grasp.along_m, "along");
+  ExpectSameRange(a.grasp.across_m, b.grasp.across_m, "across");
+  ExpectSameRange(a.grasp.roll_rad, b.grasp.roll_rad, "roll");
+  ExpectSameRange(a.grasp.pitch_rad, b.grasp.pitch_rad, "pitch");
+  ExpectSameRange(a.grasp.yaw_rad, b.grasp.yaw_rad, "yaw");
+  ExpectSameRange(a.placement.x_m, b.placement.x_m, "x");
+  ExpectSameRange(a.placement.y_m, b.placement.y_m, "y");
+  ExpectSameRange(a.placement.yaw_rad, b.placement.yaw_rad, "placement yaw");
+  ASSERT_EQ(a.placement.list.size(), b.placement.list.size());
+  for (size_t i = 0; i < a.placement.list.size(); ++i) {
+    EXPECT_EQ(a.placement.list[i].x_m, b.placement.list[i].x_m);
+    EXPECT_EQ(a.placement.list[i].y_m, b.placement.list[i].y_m);
+    EXPECT_EQ(a.placement.list[i].yaw_rad, b.placement.list[i].yaw_rad);
+  }
+  EXPECT_EQ(a.perception.grasped.position_sigma_m, b.perception.grasped.position_sigma_m);
+  EXPECT_EQ(a.perception.grasped.orientation_sigma_rad, b.perception.grasped.orientation_sigma_rad);
+  EXPECT_EQ(a.perception.fixture.position_sigma_m, b.perception.fixture.position_sigma_m);
+  EXPECT_EQ(a.perception.fixture.orientation_sigma_rad, b.perception.fixture.orientation_sigma_rad);
+  EXPECT_EQ(a.hole.clearance_m, b.hole.clearance_m);
+  EXPECT_EQ(a.hole.depth_m, b.hole.depth_m);
+  EXPECT_EQ(a.hole.chamfer_m, b.hole.chamfer_m);
+  EXPECT_EQ(a.hole.wall_m, b.hole.wall_m);
+  EXPECT_EQ(a.hole.base_m, b.hole.base_m);
+  ASSERT_EQ(a.methods.size(), b.methods.size());
+  for (size_t i = 0; i < a.methods.size(); ++i) {
+    EXPECT_EQ(a.methods[i].name, b.methods[i].name);
+    EXPECT_EQ(a.methods[i].trials, b.methods[i].trials);
+  }
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.time_limit_s, b.time_limit_s);
+  EXPECT_EQ(a.success_depth_m, b.success_depth_m);
+  EXPECT_EQ(a.force_limit_N, b.force_limit_N);
+  EXPECT_EQ(a.approach_height_m, b.approach_height_m);
+  EXPECT_EQ(a.sim.time_step_s, b.sim.time_step_s);
+  EXPECT_EQ(a.sim.solver_iterations, b.sim.solver_iterations);
+  EXPECT_EQ(a.sim.solver_residual_threshold, b.sim.solver_residual_threshold);
+  EXPECT_EQ(a.sim.contact_slop_m, b.sim.contact_slop_m);
+  EXPECT_EQ(a.sim.contact_erp, b.sim.contact_erp);
+  EXPECT_EQ(a.sim.gravity_W, b.sim.gravity_W);
+  EXPECT_EQ(a.sim.robot_friction, b.sim.robot_friction);
+  EXPECT_EQ(a.sim.max_link_speed_mps, b.sim.max_link_speed_mps);
+  EXPECT_EQ(a.sim.max_penetration_m, b.sim.max_penetration_m);
+  EXPECT_EQ(a.renders, b.renders);
+}
+
+const char* kFullPatch = R"({
+    "description": "every field set", "seed": 42,
+    "instances": [{"catalog": "peg_hex_16", "tuned_on": true},
+                  {"name": "inline_rect", "params": {"section": "rectangle", "width_mm": 20, "depth_mm": 12.3}},
+                  {"name": "star_peg", "mesh": "meshes/star.obj", "keypoints": "meshes/star_keypoints.json",
+                   "density_kg_m3": 1100}],
+    "grasp": {"along_mm": [-1.7, 2.3], "across_mm": 0.1, "roll_deg": [-3.3, 3.3], "pitch_deg": [-0.7, 1.1],
+              "yaw_deg": 2.9},
+    "placement": {"x_mm": [512.3, 587.1], "y_mm": [-33.3, 71.7], "yaw_deg": [-17.3, 23.9]},
+    "perception": {"grasped": {"position_sigma_mm": 0.37, "orientation_sigma_deg": 0.73},
+                   "fixture": {"position_sigma_mm": 1.13, "orientation_sigma_deg": 1.7}},
+    "hole": {"clearance_mm": 0.23, "depth_mm": 27.7, "chamfer_mm": 0.9, "wall_mm": 13.1, "base_mm": 7.7},
+    "methods": [{"name": "open_loop", "trials": 20}, {"name": "closed_loop", "trials": 45}],
+    "time_limit_s": 17.3, "success_depth_mm": 13.7, "force_limit_N": 33.3, "approach_height_mm": 27.1,
+    "sim": {"time_step_s": 0.0007, "solver_iterations": 33, "solver_residual_threshold": 1e-10,
+            "contact_slop_mm": 0.0033, "contact_erp": 0.33, "gravity_mps2": [0.1, -0.2, -9.79],
+            "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3},
+    "renders": 7})";
+
+TEST_F(ScenarioTest, ResolvedJsonRoundTripsExactly) {
+  json j = Minimal();
+  j.merge_patch(json::parse(kFullPatch));
+  const Scenario a = LoadScenario(WriteScenario(j), objects());
+  const std::string resolved = ResolvedScenarioJson(a);
+  // Loaded from elsewhere (a results directory): paths were written absolute.
+  const Scenario b = LoadScenario(Write("results/run/scenario.json", resolved), objects());
+  ExpectSameScenario(a, b);
+  EXPECT_EQ(ScenarioHash(a), ScenarioHash(b));
+  // A second generation gives the same text but for the recorded source file.
+  const json ja = json::parse(resolved), jb = json::parse(ResolvedScenarioJson(b));
+  EXPECT_EQ(ja["kpam2"]["source"], WriteScenario(j));
+  json ja_body = ja, jb_body = jb;
+  ja_body.erase("kpam2");
+  jb_body.erase("kpam2");
+  EXPECT_EQ(ja_body, jb_body);
+  EXPECT_EQ(ja["kpam2"]["version"], jb["kpam2"]["version"]);
+}
+
+TEST_F(ScenarioTest, ResolvedJsonOfDefaultsRoundTripsExactly) {
+  const Scenario a = LoadScenario(WriteScenario(Minimal()), objects());
+  const Scenario b = LoadScenario(Write("results/run/scenario.json", ResolvedScenarioJson(a)), objects());
+  ExpectSameScenario(a, b);
+  EXPECT_EQ(ScenarioHash(a), ScenarioHash(b));
+}
+
+TEST_F(ScenarioTest, ResolvedJsonHasStableKeyOrderUnitsAndTheKpam2Block) {
+  const std::string text = ResolvedScenarioJson(LoadScenario(WriteScenario(Minimal()), objects()));
+  const std::vector<std::string> order = {
+      "\"name\"", "\"description\"", "\"task\"", "\"seed\"", "\"instances\"", "\"grasp\"", "\"placement\"",
+      "\"perception\"", "\"hole\"", "\"methods\"", "\"time_limit_s\"", "\"success_depth_mm\"",
+      "\"force_limit_N\"", "\"approach_height_mm\"", "\"sim\"", "\"renders\"", "\"kpam2\"", "\"git_revision\""};
+  size_t at = 0;
+  for (const auto& key : order) {
+    const size_t found = text.find(key, at);
+    ASSERT_NE(found, std::string::npos) << key << " missing or out of order in\n" << text;
+    at = found;
+  }
+  const json j = json::parse(text);
+  EXPECT_EQ(j["hole"]["clearance_mm"], 0.2);  // 0.0002 m, written as the shortest exact mm value
+  EXPECT_EQ(j["success_depth_mm"], 15.0);
+  EXPECT_EQ(j["placement"]["x_mm"], json::array({550.0, 550.0}));
+  EXPECT_EQ(j["sim"]["contact_slop_mm"], 0.002);
+  EXPECT_EQ(text.back(), '\n');
+}
+
+TEST_F(ScenarioTest, HashIsStableAcrossFormattingAndSensitiveToContent) {
+  const Scenario a = LoadScenario(WriteScenario(Minimal(), "scenarios/a.json"), objects());
+  // Same content, other key order and layout, constant written as a one-point range.
+  const Scenario b = LoadScenario(Write("scenarios/b.json", R"({"methods": [{"trials": 3, "name": "closed_loop"}],
+      "grasp": {"roll_deg": [0, 0]}, "instances": [{"catalog": "peg_square_20"}], "name": "minimal"})"),
+                                  objects());
+  const std::string h = ScenarioHash(a);
+  EXPECT_EQ(h.size(), 16u);
+  EXPECT_EQ(h.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_EQ(h, ScenarioHash(b));
+  EXPECT_EQ(h, ScenarioHash(a));
+  Scenario c = a;
+  c.hole.clearance_m = 0.0003;
+  EXPECT_NE(h, ScenarioHash(c));
+  Scenario d = a;
+  d.source = "elsewhere.json";  // the source is not part of the experiment
+  EXPECT_EQ(h, ScenarioHash(d));
+}
+
+TEST_F(ScenarioTest, AcceptsAndIgnoresTheKpam2Block) {
+  json j = Minimal();
+  j["kpam2"] = {{"version", "9.9.9"}, {"git_revision", "abc"}, {"anything", 1}};
+  const Scenario s = LoadScenario(WriteScenario(j), objects());
+  EXPECT_EQ(ScenarioHash(s), ScenarioHash(LoadScenario(WriteScenario(Minimal(), "scenarios/m.json"), objects())));
+}
+
+}  // namespace
+}  // namespace kpam2::experiment
