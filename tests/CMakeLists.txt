@@ -29,3 +29,7 @@ add_test(NAME cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TAR
 add_subdirectory(render)
 add_subdirectory(objects)
 add_subdirectory(experiment)
+
+add_executable(experiment_test experiment/peg_hole_task_test.cc)
+target_link_libraries(experiment_test PRIVATE kpam2_experiment GTest::gtest_main)
+gtest_discover_tests(experiment_test DISCOVERY_TIMEOUT 60)

@@ -212,7 +212,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   out.sim_time_s = world.time_s() - t_start;
 
   // Score from the true state.
-  const Isometry3 X_WK_true = world.CalcLinkPoseFromSim(peg_link) * s.peg->X_OK.at("peg_end");
+  const Isometry3 X_WK_true = world.CalcLinkPoseFromSim(peg_link) * s.peg->keypoints.at("peg_end");
   const Vector3 p_HK = s.X_WH.inverse() * X_WK_true.translation();
   out.final_depth_m = -p_HK.z();
   out.final_lateral_m = p_HK.head<2>().norm();

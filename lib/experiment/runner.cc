@@ -127,12 +127,12 @@ std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
       setup.hole = &inst.hole;
       const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
       setup.X_GO = X_OG.inverse();
-      const Isometry3 X_GK_true = setup.X_GO * inst.peg.X_OK.at("peg_end");
+      const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("peg_end");
       setup.X_GK_est = X_GK_true * d.peg_error;
       Isometry3 X_WHo = Isometry3::Identity();  // the hole body frame is its hole_top frame
       X_WHo.linear() = Eigen::AngleAxisd(d.placement[2], Vector3::UnitZ()).toRotationMatrix();
       X_WHo.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-      setup.X_WH = X_WHo * inst.hole.X_OK.at("hole_top");
+      setup.X_WH = X_WHo * inst.hole.keypoints.at("hole_top");
       setup.X_WH_est = setup.X_WH * d.hole_error;
       setup.approach_height_m = s.approach_height_m;
       setup.time_limit_s = s.time_limit_s;

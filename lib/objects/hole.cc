@@ -54,8 +54,8 @@ ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, 
 
   // The section in the peg_end frame K: the hole's opening must sit at hole_top as the section
   // sits at peg_end.
-  Isometry3 X_OK = Isometry3::Identity();
-  if (auto it = peg.X_OK.find("peg_end"); it != peg.X_OK.end()) X_OK = it->second;
+  Isometry3 X_OK = Isometry3::Identity();  // K = peg_end
+  if (auto it = peg.keypoints.find("peg_end"); it != peg.keypoints.end()) X_OK = it->second;
   if (!(X_OK.linear()(2, 2) >= std::cos(kAxisToleranceRad))) {
     throw std::invalid_argument(who + "peg_end's z axis is not the axis of the peg's section");
   }
@@ -89,7 +89,7 @@ ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, 
   const SectionBox floor{footprint.center(), 0, footprint.sizes()};
   hole.collision.push_back(BoxGeometry(floor, -depth - params.base_m, -depth, kHoleColour));
 
-  hole.X_OK["hole_top"] = Isometry3::Identity();
+  hole.keypoints["hole_top"] = Isometry3::Identity();
   const Vector2d ex = Extent(opening, Vector2d::UnitX()), ey = Extent(opening, Vector2d::UnitY());
   hole.parameters = {
       {"clearance_m", params.clearance_m},
@@ -110,7 +110,7 @@ ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, 
   const std::string base = (std::filesystem::absolute(out_dir) / hole.name).lexically_normal().string();
   hole.render_mesh_path = base + ".obj";
   WriteObjAndReload(ToMesh(solids), hole.render_mesh_path);
-  WriteKeypointFile(hole.name, hole.X_OK, base + ".keypoints.json");
+  WriteKeypointFile(hole.name, hole.keypoints, base + ".keypoints.json");
   return hole;
 }
 

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -66,7 +65,7 @@ std::map<std::string, Isometry3> LoadKeypointFile(const std::string& path) {
     throw InputError(path, "", std::string("not valid JSON: ") + e.what());
   }
   InputErrors errors;
-  std::map<std::string, Isometry3> X_OK;
+  std::map<std::string, Isometry3> keypoints;
   if (!root.is_object()) {
     throw InputError(path, "", "expected an object {\"object\", \"frame\", \"keypoints\"}, got " + TypeName(root));
   }
@@ -112,20 +111,20 @@ std::map<std::string, Isometry3> LoadKeypointFile(const std::string& path) {
       Isometry3 X = Isometry3::Identity();
       X.linear() = quat.normalized().toRotationMatrix();
       X.translation() = Vector3(p[0], p[1], p[2]);
-      X_OK[name] = X;
+      keypoints[name] = X;
     }
   }
   errors.ThrowIfAny();
-  return X_OK;
+  return keypoints;
 }
 
-void WriteKeypointFile(const std::string& object_name, const std::map<std::string, Isometry3>& X_OK,
+void WriteKeypointFile(const std::string& object_name, const std::map<std::string, Isometry3>& keypoints,
                        const std::string& path) {
   Json root;
   root["object"] = object_name;
   root["frame"] = "O";
   root["keypoints"] = Json::object();
-  for (const auto& [name, X] : X_OK) {
+  for (const auto& [name, X] : keypoints) {
     Quaternion q(X.rotation());
     if (q.w() < 0) q.coeffs() *= -1;  // one of the two equal quaternions, for stable files
     root["keypoints"][name] = {{"position_m", {X.translation().x(), X.translation().y(), X.translation().z()}},

@@ -19,7 +19,9 @@ struct ObjectInstance {
   std::string render_mesh_path;              // OBJ (or any assimp format) in O, metres; may be empty
   Eigen::Vector4d rgba{0.8, 0.8, 0.8, 1.0};  // render colour
   SpatialInertia inertia;                    // mass 0 for fixtures
-  std::map<std::string, Isometry3> X_OK;     // oriented keypoints, by name, in O
+  // Oriented keypoints by name: X_OK, the pose of keypoint K in O. (Not named X_OK: that is a
+  // POSIX macro from <unistd.h>.)
+  std::map<std::string, Isometry3> keypoints;
   // Where a parallel-jaw gripper holds it (pegs): the nominal tool frame G in O, z the approach
   // direction (from the gripper into the handle), x the closing direction of the fingers.
   Isometry3 X_OG_nominal = Isometry3::Identity();
@@ -35,7 +37,7 @@ struct ObjectInstance {
 //    "keypoints": {"peg_end": {"position_m": [x, y, z], "quaternion_wxyz": [w, x, y, z]}}}
 // Throws InputError naming the file and JSON pointer on a malformed file.
 std::map<std::string, Isometry3> LoadKeypointFile(const std::string& path);
-void WriteKeypointFile(const std::string& object_name, const std::map<std::string, Isometry3>& X_OK,
+void WriteKeypointFile(const std::string& object_name, const std::map<std::string, Isometry3>& keypoints,
                        const std::string& path);
 
 }  // namespace kpam2::objects

@@ -280,8 +280,8 @@ ObjectInstance MakePeg(const PegParams& params, const std::string& out_dir) {
 
   peg.X_OG_nominal = handle.X_OG;
   peg.grasp_width_m = handle.grasp_width_m;
-  peg.X_OK["peg_end"] = Isometry3::Identity();
-  peg.X_OK["handle"] = peg.X_OG_nominal;
+  peg.keypoints["peg_end"] = Isometry3::Identity();
+  peg.keypoints["handle"] = peg.X_OG_nominal;
 
   const Vector2d ex = Extent(polygon, Vector2d::UnitX()), ey = Extent(polygon, Vector2d::UnitY());
   peg.parameters = {
@@ -313,7 +313,7 @@ ObjectInstance MakePeg(const PegParams& params, const std::string& out_dir) {
   const std::string base = (std::filesystem::absolute(out_dir) / params.name).lexically_normal().string();
   peg.render_mesh_path = base + ".obj";
   WriteObjAndReload(ToMesh(solids), peg.render_mesh_path);
-  WriteKeypointFile(peg.name, peg.X_OK, base + ".keypoints.json");
+  WriteKeypointFile(peg.name, peg.keypoints, base + ".keypoints.json");
   return peg;
 }
 

@@ -127,9 +127,9 @@ ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keyp
   }
   const SectionShape section = RecogniseSection(hull, kUserSectionFitToleranceM);
 
-  std::map<std::string, Isometry3> X_OK = LoadKeypointFile(keypoints_path);
-  if (!X_OK.count("peg_end")) throw InputError(keypoints_path, "/keypoints/peg_end", "missing; a peg needs its peg_end keypoint");
-  if (!(X_OK.at("peg_end").linear()(2, 2) > 1 - 1e-9)) {
+  std::map<std::string, Isometry3> keypoints = LoadKeypointFile(keypoints_path);
+  if (!keypoints.count("peg_end")) throw InputError(keypoints_path, "/keypoints/peg_end", "missing; a peg needs its peg_end keypoint");
+  if (!(keypoints.at("peg_end").linear()(2, 2) > 1 - 1e-9)) {
     throw InputError(keypoints_path, "/keypoints/peg_end/quaternion_wxyz",
                      "peg_end's z axis must be the mesh's z axis (the peg axis, out of the tip)");
   }
@@ -142,8 +142,8 @@ ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keyp
   for (const SectionBox& b : Decompose(section)) peg.collision.push_back(BoxGeometry(b, z_min, z_max, peg.rgba));
   double volume = 0;
   peg.inertia = ConvexMeshInertia(mesh, points, density_kg_m3, &volume);
-  if (X_OK.count("handle")) {
-    peg.X_OG_nominal = X_OK.at("handle");
+  if (keypoints.count("handle")) {
+    peg.X_OG_nominal = keypoints.at("handle");
     const Vector3 x = peg.X_OG_nominal.linear().col(0);
     const Vector2d u = x.head<2>().norm() > 0 ? Vector2d(x.head<2>().normalized()) : Vector2d::UnitX();
     const Vector2d e = Extent(peg.section_xy, u);
@@ -152,9 +152,9 @@ ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keyp
     const SectionGrasp g = GraspAcrossSection(peg.section_xy, z_min + std::min(kNoHandleGraspInsetM, 0.5 * (z_max - z_min)));
     peg.X_OG_nominal = g.X_OG;
     peg.grasp_width_m = g.width_m;
-    X_OK["handle"] = peg.X_OG_nominal;
+    keypoints["handle"] = peg.X_OG_nominal;
   }
-  peg.X_OK = X_OK;
+  peg.keypoints = keypoints;
   const Vector2d ex = Extent(peg.section_xy, Vector2d::UnitX()), ey = Extent(peg.section_xy, Vector2d::UnitY());
   peg.parameters = {
       {"section_kind", static_cast<double>(section.kind)},  // 0 rectangle, 1 regular, 2 general
@@ -170,7 +170,7 @@ ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keyp
   };
   peg.render_mesh_path = std::filesystem::absolute(mesh_path).lexically_normal().string();
   std::filesystem::create_directories(out_dir);
-  WriteKeypointFile(peg.name, peg.X_OK,
+  WriteKeypointFile(peg.name, peg.keypoints,
                     (std::filesystem::absolute(out_dir) / (peg.name + ".keypoints.json")).lexically_normal().string());
   return peg;
 }

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_util.h"  // before any header that names ObjectInstance::X_OK
+#include "test_util.h"
 #include "objects/peg_hole.h"
 #include "objects/section.h"
 #include "render/mesh.h"
@@ -159,8 +159,8 @@ TEST(Hole, LayoutFloorChamferAndFiles) {
   // Files.
   EXPECT_EQ(hole.render_mesh_path, dir + "/square_hole.obj");
   EXPECT_FALSE(render::LoadMesh(hole.render_mesh_path).empty());
-  const auto X_OK = LoadKeypointFile(dir + "/square_hole.keypoints.json");
-  EXPECT_TRUE(X_OK.at("hole_top").isApprox(Isometry3::Identity()));
+  const auto keypoints = LoadKeypointFile(dir + "/square_hole.keypoints.json");
+  EXPECT_TRUE(keypoints.at("hole_top").isApprox(Isometry3::Identity()));
   // The peg fits: each of its body boxes is inside the opening by at least clearance/2.
   for (const Geometry& g : peg.collision) {
     if (BottomZ(g) < -peg.parameters.at("length_m") - 1e-12) continue;  // handle
@@ -196,16 +196,16 @@ TEST(Hole, RejectsBadParametersAndDegenerateSections) {
 TEST(Hole, OpeningIsExpressedInThePegEndFrame) {
   const std::string dir = testing::FreshTestDir();
   ObjectInstance peg = MakePeg(Peg("square", Section::kSquare, 4, 0.020), dir);
-  Isometry3 X_OK = Isometry3::Identity();
-  X_OK.translate(Vector3(0.002, -0.001, 0));
-  X_OK.rotate(Eigen::AngleAxisd(M_PI / 2, Vector3::UnitZ()));
-  peg.X_OK["peg_end"] = X_OK;
+  Isometry3 X_OPegEnd = Isometry3::Identity();
+  X_OPegEnd.translate(Vector3(0.002, -0.001, 0));
+  X_OPegEnd.rotate(Eigen::AngleAxisd(M_PI / 2, Vector3::UnitZ()));
+  peg.keypoints["peg_end"] = X_OPegEnd;
   const ObjectInstance hole = MakeHoleFor(peg, HoleParams(), dir);
   for (const Vector2d& p : peg.section_xy) {
-    const Vector2d p_K = (X_OK.inverse() * Vector3(p.x(), p.y(), 0)).head<2>();
+    const Vector2d p_K = (X_OPegEnd.inverse() * Vector3(p.x(), p.y(), 0)).head<2>();
     EXPECT_NEAR(SignedDistance(hole.section_xy, p_K), -0.0001, 1e-15);
   }
-  peg.X_OK["peg_end"].rotate(Eigen::AngleAxisd(0.1, Vector3::UnitX()));
+  peg.keypoints["peg_end"].rotate(Eigen::AngleAxisd(0.1, Vector3::UnitX()));
   EXPECT_THROW(MakeHoleFor(peg, HoleParams(), dir), std::invalid_argument);
 }
 

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"  // before any header that names ObjectInstance::X_OK
+#include "test_util.h"
 #include "common/error.h"
 #include "objects/peg_params_json.h"
 
@@ -38,17 +38,17 @@ TEST(KeypointFile, RoundTrips) {
   const std::string path = testing::FreshTestDir() + "/k.json";
   std::mt19937 rng(3);
   std::normal_distribution<double> g;
-  std::map<std::string, Isometry3> X_OK;
+  std::map<std::string, Isometry3> keypoints;
   for (const char* name : {"peg_end", "handle", "a/b~c"}) {
     Isometry3 X = Isometry3::Identity();
     X.translation() = Vector3(g(rng), g(rng), g(rng)) * 0.01;
     X.linear() = Quaternion(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
-    X_OK[name] = X;
+    keypoints[name] = X;
   }
-  WriteKeypointFile("thing", X_OK, path);
+  WriteKeypointFile("thing", keypoints, path);
   const auto back = LoadKeypointFile(path);
-  ASSERT_EQ(back.size(), X_OK.size());
-  for (const auto& [name, X] : X_OK) EXPECT_LT((back.at(name).matrix() - X.matrix()).norm(), 1e-15) << name;
+  ASSERT_EQ(back.size(), keypoints.size());
+  for (const auto& [name, X] : keypoints) EXPECT_LT((back.at(name).matrix() - X.matrix()).norm(), 1e-15) << name;
 }
 
 TEST(KeypointFile, BadFilesNameTheFileAndPointer) {
@@ -157,9 +157,6 @@ TEST(Catalog, HasAtLeastTwelvePegsSpanningTheRangesAndAllGenerate) {
     const ObjectInstance peg = MakePeg(p, dir);
     const ObjectInstance hole = MakeHoleFor(peg, HoleParams(), dir);
     EXPECT_GT(peg.inertia.mass, 0);
-    std::printf("TABLE|%s|%g|%g|%g|%g|%g|%g\n", name.c_str(), peg.inertia.mass * 1000, peg.parameters.at("sides"),
-                peg.parameters.at("body_collision_boxes"), peg.parameters.at("collision_boxes"), peg.grasp_width_m * 1000,
-                hole.parameters.at("collision_boxes"));
     EXPECT_FALSE(hole.collision.empty());
     sections.insert(ToString(p.section));
     handles.insert(ToString(p.handle));

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_util.h"  // before any header that names ObjectInstance::X_OK
+#include "test_util.h"
 #include "objects/peg_hole.h"
 #include "objects/section.h"
 #include "render/mesh.h"
@@ -120,7 +120,7 @@ TEST(Peg, TipIsAtTheOriginAndTheHandleBehind) {
   }
   EXPECT_NEAR(top, 0, 1e-15);
   EXPECT_NEAR(bottom, -p.length_m - p.handle_size_m.z(), 1e-15);
-  EXPECT_TRUE(peg.X_OK.at("peg_end").isApprox(Isometry3::Identity()));
+  EXPECT_TRUE(peg.keypoints.at("peg_end").isApprox(Isometry3::Identity()));
 }
 
 TEST(Peg, RenderMeshRoundTripsThroughAssimpWithTheExpectedBounds) {
@@ -141,10 +141,10 @@ TEST(Peg, RenderMeshRoundTripsThroughAssimpWithTheExpectedBounds) {
 TEST(Peg, KeypointFileHoldsPegEndAndTheHandleGrasp) {
   const std::string dir = testing::FreshTestDir();
   const ObjectInstance peg = MakePeg(SquarePeg(), dir);
-  const auto X_OK = LoadKeypointFile(dir + "/sq20.keypoints.json");
-  ASSERT_EQ(X_OK.size(), 2u);
-  EXPECT_TRUE(X_OK.at("peg_end").isApprox(Isometry3::Identity(), 1e-15));
-  EXPECT_LT((X_OK.at("handle").matrix() - peg.X_OG_nominal.matrix()).norm(), 1e-15);
+  const auto keypoints = LoadKeypointFile(dir + "/sq20.keypoints.json");
+  ASSERT_EQ(keypoints.size(), 2u);
+  EXPECT_TRUE(keypoints.at("peg_end").isApprox(Isometry3::Identity(), 1e-15));
+  EXPECT_LT((keypoints.at("handle").matrix() - peg.X_OG_nominal.matrix()).norm(), 1e-15);
 }
 
 // G's z is O's +z (the gripper behind the handle, the tip ahead), x across the thinner side.

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_util.h"  // before any header that names ObjectInstance::X_OK
+#include "test_util.h"
 #include "objects/peg_hole.h"
 
 namespace kpam2::objects {

@@ -7,10 +7,6 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-// <unistd.h> (also through gtest) defines X_OK, the access() mode bit, as a macro, which turns the
-// member ObjectInstance::X_OK into a number. The tests do not call access(): drop the macro.
-#undef X_OK
-
 namespace kpam2::objects::testing {
 
 // A fresh, empty directory for the running test (removed and recreated on each run).

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_util.h"  // before any header that names ObjectInstance::X_OK
+#include "test_util.h"
 #include "common/error.h"
 #include "objects/peg_hole.h"
 #include "objects/section.h"
@@ -29,11 +29,11 @@ std::string WriteHexPrism(const std::string& dir, double rotation_rad, double z_
 }
 
 std::string WriteKeypoints(const std::string& dir, bool with_peg_end) {
-  std::map<std::string, Isometry3> X_OK;
-  if (with_peg_end) X_OK["peg_end"] = Isometry3::Identity();
-  X_OK["other"] = Isometry3::Identity();
+  std::map<std::string, Isometry3> keypoints;
+  if (with_peg_end) keypoints["peg_end"] = Isometry3::Identity();
+  keypoints["other"] = Isometry3::Identity();
   const std::string path = dir + "/user.keypoints.json";
-  WriteKeypointFile("hex_user", X_OK, path);
+  WriteKeypointFile("hex_user", keypoints, path);
   return path;
 }
 
@@ -78,7 +78,7 @@ TEST(UserPeg, HexagonalPrismSectionMatches) {
     EXPECT_NEAR(peg.inertia.p_LCm.z(), -kLength / 2, 1e-8);
     EXPECT_EQ(peg.name, "hex_user");
     EXPECT_EQ(peg.category, "peg");
-    EXPECT_TRUE(peg.X_OK.count("handle"));
+    EXPECT_TRUE(peg.keypoints.count("handle"));
     EXPECT_FALSE(LoadKeypointFile(dir + "/out/hex_user.keypoints.json").empty());
     EXPECT_NEAR(peg.grasp_width_m, rotation == 0 ? 2 * kApothem : peg.grasp_width_m, 1e-8);
     // Its hole: width across flats = 2 · apothem + clearance.

@@ -1,0 +1,88 @@
+// Physical facts about the peg-hole task: what the methods do is decided by the Bullet world.
+#include "experiment/peg_hole_task.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "agent/insertion_agent.h"
+#include "agent/open_loop_agent.h"
+#include "objects/peg_hole.h"
+
+namespace kpam2::experiment {
+namespace {
+
+struct Fixture {
+  objects::ObjectInstance peg, hole;
+  RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  explicit Fixture(double chamfer_m = 0) {
+    const std::string dir = (std::filesystem::temp_directory_path() / "kpam2_peg_hole_task_test").string();
+    objects::PegParams p;
+    p.name = "square_20";
+    p.width_m = 0.020;
+    p.length_m = 0.080;
+    p.chamfer_m = chamfer_m;
+    peg = objects::MakePeg(p, dir);
+    hole = objects::MakeHoleFor(peg, objects::HoleParams{}, dir);
+  }
+  // The hole at (x, y) with yaw; detection errors given as offsets of the perceived hole.
+  PegHoleTrialSetup Setup(double x, double y, double yaw, const Isometry3& hole_error) const {
+    PegHoleTrialSetup s;
+    s.peg = &peg;
+    s.hole = &hole;
+    s.X_GO = peg.X_OG_nominal.inverse();
+    s.X_GK_est = s.X_GO * peg.keypoints.at("peg_end");
+    s.X_WH.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix();
+    s.X_WH.translation() = Vector3(x, y, objects::HoleParams{}.depth_m + objects::HoleParams{}.base_m);
+    s.X_WH_est = s.X_WH * hole_error;
+    return s;
+  }
+};
+
+Isometry3 Offset(double dx, double dy, double tilt_rad = 0) {
+  Isometry3 E = Isometry3::Identity();
+  E.translation() = Vector3(dx, dy, 0);
+  E.linear() = Eigen::AngleAxisd(tilt_rad, Vector3::UnitY()).toRotationMatrix();
+  return E;
+}
+
+TEST(PegHoleTask, WithPerfectPerceptionBothMethodsInsert) {
+  const Fixture f;
+  const PegHoleTrialSetup s = f.Setup(0.55, 0.05, 0.3, Isometry3::Identity());
+  InsertionAgent closed;
+  OpenLoopAgent open;
+  const PegHoleOutcome a = RunPegHoleTrial(f.robot, s, closed);
+  const PegHoleOutcome b = RunPegHoleTrial(f.robot, s, open);
+  EXPECT_TRUE(a.success) << ToString(a.failure) << " depth " << a.final_depth_m;
+  EXPECT_TRUE(b.success) << ToString(b.failure) << " depth " << b.final_depth_m;
+  EXPECT_GT(a.final_depth_m, s.success_depth_m);
+  EXPECT_LT(a.final_lateral_m, 0.0002);  // inside a 0.2 mm-clearance hole
+}
+
+TEST(PegHoleTask, OpenLoopJamsOnAOnePointFiveMillimetreErrorAndClosedLoopRecovers) {
+  const Fixture f;
+  // The hole is perceived 1.5 mm off and 1° tilted: about seven times the clearance.
+  const PegHoleTrialSetup s = f.Setup(0.6, -0.1, -0.5, Offset(0.0015, -0.0005, 1.0 * M_PI / 180));
+  OpenLoopAgent open;
+  const PegHoleOutcome b = RunPegHoleTrial(f.robot, s, open);
+  EXPECT_FALSE(b.success);
+  EXPECT_LT(b.final_depth_m, s.success_depth_m);  // the physics stopped it above the success depth
+  InsertionAgent closed;
+  const PegHoleOutcome a = RunPegHoleTrial(f.robot, s, closed);
+  EXPECT_TRUE(a.success) << ToString(a.failure) << " depth " << a.final_depth_m << " phase " << a.last_phase;
+  EXPECT_LT(a.peak_force_N, s.force_limit_N);
+}
+
+TEST(PegHoleTask, SameSetupSameOutcome) {
+  const Fixture f;
+  const PegHoleTrialSetup s = f.Setup(0.5, 0.1, 1.0, Offset(0.001, 0.001));
+  InsertionAgent a1, a2;
+  const PegHoleOutcome x = RunPegHoleTrial(f.robot, s, a1);
+  const PegHoleOutcome y = RunPegHoleTrial(f.robot, s, a2);
+  EXPECT_EQ(x.success, y.success);
+  EXPECT_EQ(x.final_depth_m, y.final_depth_m);  // bit for bit
+  EXPECT_EQ(x.sim_time_s, y.sim_time_s);
+}
+
+}  // namespace
+}  // namespace kpam2::experiment
