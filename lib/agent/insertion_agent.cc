@@ -153,27 +153,34 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       } else if (t - best_depth_time_s_ > p_.stall_time_s && stall_since_s_ < 0) {
         stall_since_s_ = t;
       }
-      // Upright, but keep the yaw the walls gave the peg; when stalled, wiggle in tilt and yaw.
-      const Vector3 x_K = X_NK.linear().col(0);
-      const double yaw_now = std::atan2(x_K.y(), x_K.x());
-      Matrix3 R = Eigen::AngleAxisd(yaw_now, Vector3::UnitZ()).toRotationMatrix() * Upright();
+      // Upright and aligned with the perceived hole; while stalled, sweep yaw slowly and circle the
+      // tilt a little, pushing more lightly, until the peg finds the way in.
+      Matrix3 R = Upright();
       Vector6 K = Gains(p_.soft_rot, p_.anchor_trans), D = Gains(p_.damp_rot, p_.force_axis_damping);
       K[2] = p_.yaw_stiffness;
       K[5] = 0;
+      double push = p_.insert_force_N;
       if (stall_since_s_ >= 0) {
-        const double ph = 2 * M_PI * p_.wiggle_hz * (t - stall_since_s_);
-        R = Eigen::AngleAxisd(p_.wiggle_yaw_rad * std::sin(0.5 * ph), Vector3::UnitZ()).toRotationMatrix() *
+        const double ts = t - stall_since_s_;
+        const double ph = 2 * M_PI * p_.wiggle_hz * ts;
+        R = Eigen::AngleAxisd(p_.wiggle_yaw_rad * std::sin(2 * M_PI * p_.wiggle_yaw_hz * ts), Vector3::UnitZ()).toRotationMatrix() *
             Eigen::AngleAxisd(p_.wiggle_rad * std::sin(ph), Vector3::UnitX()).toRotationMatrix() *
             Eigen::AngleAxisd(p_.wiggle_rad * std::cos(ph), Vector3::UnitY()).toRotationMatrix() * R;
         K[2] = p_.wiggle_yaw_stiffness;
-        if (wiggle_yaw0_ == kNoYaw) wiggle_yaw0_ = yaw_now;
-        R = Eigen::AngleAxisd(wiggle_yaw0_ - yaw_now, Vector3::UnitZ()).toRotationMatrix() * R;
-      } else {
-        wiggle_yaw0_ = kNoYaw;
+        push = p_.wiggle_force_N;
       }
       X_NK_ref_.linear() = R;
+      if (elapsed < p_.release_time_s) {
+        // Off the walls with a light touch: nothing holds it laterally but damping.
+        anchor_N_ = X_NK.translation();
+        X_NK_ref_.translation() = X_NK.translation();
+        K[3] = K[4] = 0;
+        best_depth_time_s_ = t;
+        const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, 0, -p_.release_down_N) - p_.release_force_N * kLead);
+        return Command(X_NK_ref_, zero, F, K, D);
+      }
       X_NK_ref_.translation() = Vector3(anchor_N_.x(), anchor_N_.y(), X_NK.translation().z());
-      const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, 0, -p_.insert_force_N));
+      const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, 0, -push));
       const bool at_floor = stall_since_s_ >= 0 && t - stall_since_s_ > p_.floor_time_s && depth > 0.5 * p_.target_depth_m;
       if (depth >= p_.target_depth_m || at_floor) {
         Enter(Phase::kDone, t, X_NK);

@@ -47,17 +47,22 @@ struct InsertionAgentParams {
   double target_depth_m = 0.024;        // stop when K is this far below the perceived hole top …
   double stall_time_s = 0.8;            // … or the depth has not grown by stall_progress over this
   double stall_progress_m = 0.0005;
-  double wiggle_rad = 0.5 * M_PI / 180;
+  double wiggle_rad = 0.5 * M_PI / 180;      // tilt circle while stalled
   double wiggle_hz = 2.0;
-  double wiggle_yaw_rad = 2.0 * M_PI / 180;  // about the hole axis, with wiggle_yaw_stiffness
-  double wiggle_yaw_stiffness = 8.0;
+  double wiggle_yaw_rad = 2.5 * M_PI / 180;  // slow yaw sweep about the hole axis while stalled
+  double wiggle_yaw_hz = 0.4;
+  double wiggle_yaw_stiffness = 20.0;
+  double wiggle_force_N = 3.0;               // lighter push while wiggling: less friction
   double floor_time_s = 1.5;            // stalled this long with wiggling: the floor; done
   // Stiffness and damping used in each phase (rotational N·m/rad, translational N/m).
   double stiff_rot = 50, stiff_trans = 3000;
   double damp_rot = 3, damp_trans = 120;
-  double soft_rot = 1.5, force_axis_damping = 150;
-  double yaw_stiffness = 1.0;           // about the hole axis once in contact: the walls align yaw
-  double anchor_trans = 300;            // lateral stiffness while inserting (keeps K over the hole)
+  double soft_rot = 3.0, force_axis_damping = 150;
+  double yaw_stiffness = 5.0;           // about the hole axis once in contact
+  double anchor_trans = 1000;           // lateral stiffness while inserting (keeps K over the hole) …
+  double release_time_s = 0.3;          // first, with a light down force, pull away from the walls
+  double release_force_N = 1.0;         //     the slide pressed it into, so its faces leave the lip's
+  double release_down_N = 1.0;          //     edge; the anchor is taken after that
 };
 
 class InsertionAgent final : public Agent {
@@ -87,8 +92,6 @@ class InsertionAgent final : public Agent {
   double tilt_now_rad_ = 0;
   std::vector<std::pair<double, Vector3>> slide_track_;  // (time, K) while sliding
   Vector3 anchor_N_ = Vector3::Zero();
-  static constexpr double kNoYaw = 1e9;
-  double wiggle_yaw0_ = kNoYaw;          // yaw about which the wiggle oscillates
   bool started_ = false;
 };
 

@@ -31,18 +31,24 @@ std::string TypeName(const Json& j) {
 
 const char* UnitName(Unit unit) {
   switch (unit) {
-    case Unit::kMm: return "mm";
-    case Unit::kDeg: return "deg";
-    case Unit::kSi: break;
+    case Unit::kMm:
+      return "mm";
+    case Unit::kDeg:
+      return "deg";
+    case Unit::kSi:
+      break;
   }
   return "";
 }
 
 double ToSi(double value, Unit unit) {
   switch (unit) {
-    case Unit::kMm: return value / 1000.0;
-    case Unit::kDeg: return value * kRadPerDeg;
-    case Unit::kSi: break;
+    case Unit::kMm:
+      return value / 1000.0;
+    case Unit::kDeg:
+      return value * kRadPerDeg;
+    case Unit::kSi:
+      break;
   }
   return value;
 }
@@ -189,8 +195,7 @@ void FieldReader::Integer(const Json& obj, const std::string& pointer, const std
   *out = static_cast<int>(v);
 }
 
-void FieldReader::Unsigned64(const Json& obj, const std::string& pointer, const std::string& key,
-                             std::uint64_t* out) {
+void FieldReader::Unsigned64(const Json& obj, const std::string& pointer, const std::string& key, std::uint64_t* out) {
   if (!obj.contains(key)) return;
   const Json& j = obj.at(key);
   if (!j.is_number_unsigned()) {

@@ -4,10 +4,9 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/error.h"
 #include "experiment/scenario.h"
@@ -67,16 +66,16 @@ class FieldReader {
   // Records "missing required key" at `pointer`/`key` when absent; returns whether present.
   bool Require(const Json& obj, const std::string& pointer, const std::string& key, const std::string& expected);
 
-  void Number(const Json& obj, const std::string& pointer, const std::string& key, Unit unit,
-              const Bounds& bounds, double* si);
+  void Number(const Json& obj, const std::string& pointer, const std::string& key, Unit unit, const Bounds& bounds,
+              double* si);
   void Integer(const Json& obj, const std::string& pointer, const std::string& key, int lo, int hi, int* out);
   void Unsigned64(const Json& obj, const std::string& pointer, const std::string& key, std::uint64_t* out);
   void Bool(const Json& obj, const std::string& pointer, const std::string& key, bool* out);
   // `nonempty`: an empty string is an error too.
   void String(const Json& obj, const std::string& pointer, const std::string& key, bool nonempty, std::string* out);
   // A number (constant) or a two-element array [lo, hi] with lo ≤ hi, each within `bounds`.
-  void RangeField(const Json& obj, const std::string& pointer, const std::string& key, Unit unit,
-                  const Bounds& bounds, Range* si);
+  void RangeField(const Json& obj, const std::string& pointer, const std::string& key, Unit unit, const Bounds& bounds,
+                  Range* si);
   // A number checked against `bounds`, at `pointer` (not a child).
   bool NumberAt(const Json& j, const std::string& pointer, Unit unit, const Bounds& bounds, double* si);
 

@@ -66,6 +66,44 @@ void Apply(sim::World& w, const JointCommand& c, const VectorX& hold_q) {
   w.SetJointCommand(cmd);
 }
 
+// The robot model plus a payload identified from the wrist reading at rest F_rest_S ([τ; f] the
+// tool side exerts on the sensor, in S): mass from |f|, centre of mass across the gravity direction
+// from τ = r × f; along the tool axis (unobservable from one pose) it is placed halfway to the
+// perceived keypoint.
+RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vector6& F_rest_S, const Isometry3& X_GK_est,
+                           double g) {
+  const int sensor = robot.ChildLinkOfJoint(ArmFrames{}.sensor_joint);
+  const int tool = robot.LinkIndex(ArmFrames{}.tool_link);
+  const auto X_WL = CalcLinkPoses(robot, Isometry3::Identity(), q);
+  const Isometry3 X_SW = X_WL[sensor].inverse();
+  // The gripper side of the model: mass and first moment in S.
+  double m_grip = 0;
+  Vector3 moment_grip = Vector3::Zero();
+  for (size_t i = 0; i < robot.links().size(); ++i) {
+    if (!robot.IsInSubtree(static_cast<int>(i), sensor)) continue;
+    const Link& l = robot.links()[i];
+    m_grip += l.inertia.mass;
+    moment_grip += l.inertia.mass * (X_SW * (X_WL[i] * l.inertia.p_LCm));
+  }
+  const Vector3 f = Linear(F_rest_S), tau = Angular(F_rest_S);
+  const double m_total = f.norm() / g;
+  const double m_payload = std::max(0.0, m_total - m_grip);
+  SpatialInertia payload;
+  payload.mass = m_payload;
+  payload.I_Cm_L = Matrix3::Identity() * 1e-5;
+  if (m_payload > 1e-3 && f.norm() > 1e-6) {
+    const Vector3 r_total_perp = f.cross(tau) / f.squaredNorm();  // COM of everything below S, ⊥ f
+    const Vector3 u = f.normalized();
+    const Vector3 grip_com = moment_grip / m_grip;
+    const Vector3 r_payload_perp = (m_total * r_total_perp - m_grip * (grip_com - u * u.dot(grip_com))) / m_payload;
+    const Isometry3 X_SG = X_SW * X_WL[tool];
+    const Vector3 p_S_mid = X_SG * (0.5 * X_GK_est.translation());
+    const Vector3 p_S = r_payload_perp + u * u.dot(p_S_mid);
+    payload.p_LCm = X_SG.inverse() * p_S;  // in G
+  }
+  return robot.WithAttachedBody(ArmFrames{}.tool_link, "payload_estimate", Isometry3::Identity(), payload, {}, {});
+}
+
 }  // namespace
 
 PegHoleScene BuildPegHoleScene(sim::World& world, const PegHoleTrialSetup& s) {
@@ -119,20 +157,20 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
   if (hook) hook(world, "first");
 
-  // Payload identification: hold still, read the sensor, subtract the gripper's own weight. The
-  // controller's model gets that mass at the tool frame; it never sees the true peg.
+  // Payload identification, as a robot integrator does: hold still, read the wrist sensor, and
+  // take the mass and the centre of mass (across the tool axis) of what is below the sensor minus
+  // the gripper's own. The controller's model gets that payload; it never sees the true peg.
   const int n = robot.num_positions();
   world.SetJointModes(std::vector<JointMode>(n, JointMode::kPosition));
   world.SetJointCommand(ik.q);
   std::mt19937_64 sensor_rng(s.sensor_seed);
   FtSensorState sensor_state;
-  Vector3 f_sum = Vector3::Zero();
+  Vector6 F_sum = Vector6::Zero();
   int f_count = 0;
   try {
     for (double t = 0; t < kPayloadId_s; t += dt) {
       world.Step();
-      const Vector6 F = MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
-      f_sum += world.CalcLinkPoseFromSim(sensor).linear() * Linear(F);
+      F_sum += MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
       ++f_count;
     }
   } catch (const sim::SimulationDiverged& e) {
@@ -140,13 +178,8 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
     out.detail = e.what();
     return out;
   }
-  const double gripper_mass = CalcSubtreeMass(robot, robot.ChildLinkOfJoint(ArmFrames{}.sensor_joint));
-  const double payload = std::max(0.0, -f_sum.z() / f_count / g - gripper_mass);
-  SpatialInertia payload_inertia;
-  payload_inertia.mass = payload;
-  payload_inertia.I_Cm_L = Matrix3::Identity() * 1e-5;
-  const RobotModel controller_model =
-      robot.WithAttachedBody(ArmFrames{}.tool_link, "payload_estimate", Isometry3::Identity(), payload_inertia, {}, {});
+  const Vector6 F_rest_S = F_sum / f_count;
+  const RobotModel controller_model = IdentifyPayload(robot, ik.q, F_rest_S, s.X_GK_est, g);
 
   const KinematicKeypointTracker perception(tool, sensor, "peg_end", s.X_GK_est, {{"hole_top", s.X_WH_est}});
   const TorqueController controller(s.controller);

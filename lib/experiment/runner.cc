@@ -33,7 +33,7 @@ struct InstancePair {
 InstancePair BuildInstance(const Scenario& s, const InstanceSpec& spec, const std::string& objects_out) {
   InstancePair p;
   if (!spec.mesh_path.empty()) {
-    p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, objects::PegParams{}.density_kg_m3, objects_out);
+    p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3, objects_out);
   } else {
     objects::PegParams params = spec.params ? *spec.params : objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.catalog);
     params.name = spec.name;
@@ -86,7 +86,7 @@ std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
   fs::create_directories(o.out_dir);
   {
     std::ofstream f(o.out_dir + "/scenario.resolved.json");
-    f << ResolvedScenarioJson(s) << "\n";
+    f << ResolvedScenarioJson(s);
   }
   const std::string objects_out = o.out_dir + "/objects";
   fs::create_directories(objects_out);

@@ -2,9 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "common/error.h"
 #include "experiment/json_fields.h"
@@ -23,8 +22,9 @@ using internal::Json;
 using internal::Unit;
 
 const std::vector<std::string> kTopKeys = {
-    "name", "description", "task", "seed", "instances", "grasp", "placement", "perception", "hole", "methods",
-    "time_limit_s", "success_depth_mm", "force_limit_N", "approach_height_mm", "sim", "renders", "kpam2"};
+    "name",          "description",        "task", "seed",    "instances",    "grasp",
+    "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
+    "force_limit_N", "approach_height_mm", "sim",  "renders", "kpam2"};
 const std::vector<std::string> kTasks = {"peg_hole"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop"};
 const std::vector<std::string> kMethodsNotYet = {"pose_6dof"};
@@ -75,8 +75,8 @@ bool Contains(const std::vector<std::string>& items, const std::string& s) {
 bool IsSafeName(const std::string& s) {
   if (s.empty() || s[0] == '.') return false;
   for (char c : s) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-                    c == '-' || c == '.';
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
     if (!ok) return false;
   }
   return true;
@@ -116,8 +116,7 @@ class Catalog {
   std::string problem_;
 };
 
-void ReadCatalogInstance(FieldReader& r, const Json& j, const std::string& ptr, Catalog& catalog,
-                         InstanceSpec* spec) {
+void ReadCatalogInstance(FieldReader& r, const Json& j, const std::string& ptr, Catalog& catalog, InstanceSpec* spec) {
   r.String(j, ptr, "catalog", true, &spec->catalog);
   if (spec->catalog.empty()) return;
   const std::string here = Child(ptr, "catalog");
@@ -179,8 +178,8 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
     const Json& j = arr[i];
     if (!r.Object(j, ptr, {"name", "catalog", "params", "mesh", "keypoints", "density_kg_m3", "tuned_on"})) continue;
     InstanceSpec spec;
-    const int sources = int(j.contains("catalog")) + int(j.contains("params")) +
-                        int(j.contains("mesh") || j.contains("keypoints"));
+    const int sources =
+        int(j.contains("catalog")) + int(j.contains("params")) + int(j.contains("mesh") || j.contains("keypoints"));
     if (sources != 1) {
       r.Error(ptr, std::string(sources == 0 ? "no source given" : "more than one source given") +
                        ": expected exactly one of \"catalog\", \"params\", or \"mesh\" with \"keypoints\"");
@@ -206,16 +205,17 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
       r.Error(Child(ptr, "density_kg_m3"), "expected only with \"mesh\" (catalog and inline pegs carry their own)");
     }
     r.String(j, ptr, "name", true, &spec.name);
-    if (j.contains("name") && !spec.name.empty() && !IsSafeName(spec.name)) {
-      r.Error(Child(ptr, "name"), std::string("expected ") + kSafeNameRule + ", got " + internal::Excerpt(j.at("name")));
+    if (!spec.name.empty() && !IsSafeName(spec.name)) {
+      r.Error(j.contains("name") ? Child(ptr, "name") : ptr,
+              std::string("expected ") + kSafeNameRule + " as the instance name, got \"" + spec.name + "\"" +
+                  (j.contains("name") ? "" : " (the default; give a \"name\")"));
     }
     if (spec.params) spec.params->name = spec.name;
     r.Bool(j, ptr, "tuned_on", &spec.tuned_on);
     for (size_t k = 0; k < out->size(); ++k) {
       if (!spec.name.empty() && (*out)[k].name == spec.name) {
-        r.Error(j.contains("name") ? Child(ptr, "name") : ptr,
-                "duplicate instance name \"" + spec.name + "\" (also " + Child("/instances", k) +
-                    "); expected unique names");
+        r.Error(j.contains("name") ? Child(ptr, "name") : ptr, "duplicate instance name \"" + spec.name + "\" (also " +
+                                                                   Child("/instances", k) + "); expected unique names");
       }
     }
     out->push_back(std::move(spec));
@@ -308,7 +308,8 @@ void ReadMethods(FieldReader& r, const Json& root, std::vector<MethodSpec>* out)
     if (r.Require(arr[i], ptr, "name", "one of: " + Join(kMethods))) {
       r.String(arr[i], ptr, "name", true, &m.name);
       if (!m.name.empty() && Contains(kMethodsNotYet, m.name)) {
-        r.Error(Child(ptr, "name"), "method \"" + m.name + "\" is not available yet; expected one of: " + Join(kMethods));
+        r.Error(Child(ptr, "name"),
+                "method \"" + m.name + "\" is not available yet; expected one of: " + Join(kMethods));
       } else if (!m.name.empty() && !Contains(kMethods, m.name)) {
         r.Error(Child(ptr, "name"), "unknown method \"" + m.name + "\"; expected one of: " + Join(kMethods));
       }
@@ -316,8 +317,8 @@ void ReadMethods(FieldReader& r, const Json& root, std::vector<MethodSpec>* out)
     if (r.Require(arr[i], ptr, "trials", trials_rule)) r.Integer(arr[i], ptr, "trials", 1, kMaxTrials, &m.trials);
     for (size_t k = 0; k < out->size(); ++k) {
       if (!m.name.empty() && (*out)[k].name == m.name) {
-        r.Error(Child(ptr, "name"), "duplicate method \"" + m.name + "\" (also " + Child("/methods", k) +
-                                        "); expected each method once");
+        r.Error(Child(ptr, "name"),
+                "duplicate method \"" + m.name + "\" (also " + Child("/methods", k) + "); expected each method once");
       }
     }
     out->push_back(m);
@@ -327,9 +328,9 @@ void ReadMethods(FieldReader& r, const Json& root, std::vector<MethodSpec>* out)
 void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   if (!root.contains("sim")) return;
   const Json& j = root.at("sim");
-  if (!r.Object(j, "/sim", {"time_step_s", "solver_iterations", "solver_residual_threshold", "contact_slop_mm",
-                            "contact_erp", "gravity_mps2", "robot_friction", "max_link_speed_mps",
-                            "max_penetration_mm"})) {
+  if (!r.Object(j, "/sim",
+                {"time_step_s", "solver_iterations", "solver_residual_threshold", "contact_slop_mm", "contact_erp",
+                 "gravity_mps2", "robot_friction", "max_link_speed_mps", "max_penetration_mm"})) {
     return;
   }
   r.Number(j, "/sim", "time_step_s", Unit::kSi, kTimeStepS, &s->time_step_s);
@@ -344,7 +345,8 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
     } else {
       Vector3 v = s->gravity_W;
       bool ok = true;
-      for (size_t i = 0; i < 3; ++i) ok = r.NumberAt(g[i], Child("/sim/gravity_mps2", i), Unit::kSi, kGravity, &v[i]) && ok;
+      for (size_t i = 0; i < 3; ++i)
+        ok = r.NumberAt(g[i], Child("/sim/gravity_mps2", i), Unit::kSi, kGravity, &v[i]) && ok;
       if (ok) s->gravity_W = v;
     }
   }

@@ -2,7 +2,6 @@
 // every default filled in, in the JSON units, in a fixed key order.
 #include <algorithm>
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "common/version.h"
@@ -108,7 +107,8 @@ void Pretty(const OJson& j, int indent, std::string* out) {
       *out += i + 1 < j.size() ? ",\n" : "\n";
     }
     *out += std::string(indent, ' ') + "}";
-  } else if (j.is_array() && !j.empty() && std::any_of(j.begin(), j.end(), [](const OJson& e) { return e.is_structured(); })) {
+  } else if (j.is_array() && !j.empty() &&
+             std::any_of(j.begin(), j.end(), [](const OJson& e) { return e.is_structured(); })) {
     *out += "[\n";
     for (size_t i = 0; i < j.size(); ++i) {
       *out += pad;

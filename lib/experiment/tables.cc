@@ -28,8 +28,8 @@ constexpr IdName kMethods[] = {{"closed_loop", "Our method (closed loop)"},
                                {"open_loop", "Open-loop baseline"},
                                {"pose_6dof", "6-DOF pose baseline"}};
 // Every failure reason, in enum order (the CSV's reason columns).
-constexpr Failure kReasons[] = {Failure::kJam,        Failure::kNoOverlap,   Failure::kCollisionWithFixture,
-                                Failure::kForceLimit, Failure::kTimeout,     Failure::kJointLimit,
+constexpr Failure kReasons[] = {Failure::kJam,         Failure::kNoOverlap, Failure::kCollisionWithFixture,
+                                Failure::kForceLimit,  Failure::kTimeout,   Failure::kJointLimit,
                                 Failure::kSimDiverged, Failure::kError};
 
 // Canonical position: known ids by their table index, unknown ids after them (then by name).
@@ -53,7 +53,7 @@ void Count(const TrialRecord& r, Tally* t) {
   ++t->trials;
   if (!r.success) {
     ++t->failures;
-    ++t->reasons[r.failure];
+    if (r.failure != Failure::kNone) ++t->reasons[r.failure];
   }
 }
 
@@ -79,14 +79,27 @@ std::string LatexEscape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '\\': out += "\\textbackslash{}"; break;
-      case '~': out += "\\textasciitilde{}"; break;
-      case '^': out += "\\textasciicircum{}"; break;
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}':
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
         out += '\\';
         out += c;
         break;
-      default: out += c;
+      default:
+        out += c;
     }
   }
   return out;
@@ -233,8 +246,7 @@ std::string FormatCell(int failures, int trials) {
 std::string FormatReasons(const Tally& tally) {
   std::vector<std::pair<Failure, int>> reasons(tally.reasons.begin(), tally.reasons.end());
   // Most frequent first; ties in enum order (the map's order, kept by the stable sort).
-  std::stable_sort(reasons.begin(), reasons.end(),
-                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::stable_sort(reasons.begin(), reasons.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
   std::string s;
   for (const auto& [failure, count] : reasons) {
     if (count == 0) continue;
@@ -276,8 +288,7 @@ std::string FormatTableMarkdown(const std::vector<TrialRecord>& records) {
   for (const auto& row : t.tuned_split) {
     const int n = CountInstances(t, row.task, row.tuned_on);
     s += "| " + MarkdownEscape(TaskDisplayName(row.task)) + " | " + (row.tuned_on ? "tuned on" : "not tuned on") +
-         " (" + std::to_string(n) + (n == 1 ? " instance" : " instances") + ") |" +
-         MarkdownCells(row, t.methods, true);
+         " (" + std::to_string(n) + (n == 1 ? " instance" : " instances") + ") |" + MarkdownCells(row, t.methods, true);
   }
   return s;
 }
@@ -320,7 +331,8 @@ std::string FormatTableLatex(const std::vector<TrialRecord>& records) {
     for (const auto& m : t.methods) {
       const Tally& cell = CellOf(row, m);
       counts += " & " + (cell.trials == 0 ? std::string("--") : LatexEscape(FormatCell(cell.failures, cell.trials)));
-      intervals += " & " + (cell.trials == 0 ? std::string() : "{\\footnotesize " + LatexEscape(IntervalText(cell, "--")) + "}");
+      intervals +=
+          " & " + (cell.trials == 0 ? std::string() : "{\\footnotesize " + LatexEscape(IntervalText(cell, "--")) + "}");
     }
     s += counts + " \\\\\n" + intervals + " \\\\\n";
   }

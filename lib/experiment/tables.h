@@ -29,7 +29,9 @@ RateInterval CalcWilsonInterval(int failures, int trials, double z = kWilsonZ95)
 struct Tally {
   int trials = 0;
   int failures = 0;
-  std::map<Failure, int> reasons;  // failures by reason (kNone never appears)
+  // Failures by reason. kNone never appears: a failed record without a reason counts in
+  // `failures` only.
+  std::map<Failure, int> reasons;
   // failures / trials (0 when there are no trials).
   double rate() const;
   RateInterval wilson() const { return CalcWilsonInterval(failures, trials); }
@@ -37,17 +39,17 @@ struct Tally {
 
 // One row: a task (Table I), a task × instance, or a task × tuned-on group; cells by method id.
 struct TableRow {
-  std::string task;      // task id, e.g. "peg_hole"
-  std::string instance;  // instance name (per-instance rows only)
-  bool tuned_on = false; // per-instance and tuned-split rows
+  std::string task;       // task id, e.g. "peg_hole"
+  std::string instance;   // instance name (per-instance rows only)
+  bool tuned_on = false;  // per-instance and tuned-split rows
   std::map<std::string, Tally> cells;
 };
 
 struct ResultTables {
-  std::vector<std::string> methods;     // the columns: method ids present, canonical order
-  std::vector<TableRow> tasks;          // Table I rows, canonical task order
-  std::vector<TableRow> instances;      // per task, instances in order of first appearance
-  std::vector<TableRow> tuned_split;    // per task: tuned on (if any), then not tuned on (if any)
+  std::vector<std::string> methods;   // the columns: method ids present, canonical order
+  std::vector<TableRow> tasks;        // Table I rows, canonical task order
+  std::vector<TableRow> instances;    // per task, instances in order of first appearance
+  std::vector<TableRow> tuned_split;  // per task: tuned on (if any), then not tuned on (if any)
   int total_trials = 0;
 };
 

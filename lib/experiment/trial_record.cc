@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <limits>
-#include <stdexcept>
-
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "common/error.h"
 #include "experiment/json_fields.h"
@@ -77,12 +76,34 @@ class LineWriter {
 };
 
 // The record's keys, in the order ToJsonLine writes them.
-const std::vector<std::string> kKeys = {
-    "id", "trial", "task", "method", "instance", "instance_tuned_on", "seed", "success", "failure",
-    "failure_detail", "grasp_along_mm", "grasp_across_mm", "grasp_roll_deg", "grasp_pitch_deg", "grasp_yaw_deg",
-    "placement_x_mm", "placement_y_mm", "placement_yaw_deg", "peg_keypoint_error_mm", "peg_keypoint_error_deg",
-    "hole_keypoint_error_mm", "hole_keypoint_error_deg", "final_depth_mm", "final_lateral_mm", "peak_force_N",
-    "peak_penetration_mm", "penetration_flag", "sim_time_s"};
+const std::vector<std::string> kKeys = {"id",
+                                        "trial",
+                                        "task",
+                                        "method",
+                                        "instance",
+                                        "instance_tuned_on",
+                                        "seed",
+                                        "success",
+                                        "failure",
+                                        "failure_detail",
+                                        "grasp_along_mm",
+                                        "grasp_across_mm",
+                                        "grasp_roll_deg",
+                                        "grasp_pitch_deg",
+                                        "grasp_yaw_deg",
+                                        "placement_x_mm",
+                                        "placement_y_mm",
+                                        "placement_yaw_deg",
+                                        "peg_keypoint_error_mm",
+                                        "peg_keypoint_error_deg",
+                                        "hole_keypoint_error_mm",
+                                        "hole_keypoint_error_deg",
+                                        "final_depth_mm",
+                                        "final_lateral_mm",
+                                        "peak_force_N",
+                                        "peak_penetration_mm",
+                                        "penetration_flag",
+                                        "sim_time_s"};
 
 // Reads one parsed line; the first problem throws.
 class LineReader {
@@ -118,7 +139,8 @@ class LineReader {
   }
   std::uint64_t Unsigned(const std::string& key) const {
     const Json& v = At(key);
-    if (!v.is_number_unsigned()) Fail(key, "expected an integer in [0, 18446744073709551615], got " + internal::Excerpt(v));
+    if (!v.is_number_unsigned())
+      Fail(key, "expected an integer in [0, 18446744073709551615], got " + internal::Excerpt(v));
     return v.get<std::uint64_t>();
   }
   // null reads as NaN (what LineWriter writes for non-finite values).
@@ -201,7 +223,8 @@ TrialRecord FromJsonLine(const std::string& line, const std::string& file, int l
     if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) what = what.substr(bracket + 2);
     throw InputError(file, where, "malformed trial record: " + what);
   }
-  if (!j.is_object()) throw InputError(file, where, "expected a trial record (a JSON object), got " + internal::Excerpt(j));
+  if (!j.is_object())
+    throw InputError(file, where, "expected a trial record (a JSON object), got " + internal::Excerpt(j));
   const LineReader in(j, file, line_number);
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool known = false;
@@ -230,7 +253,8 @@ TrialRecord FromJsonLine(const std::string& line, const std::string& file, int l
     in.Fail("failure", "expected a failure name or null, got " + internal::Excerpt(failure));
   }
   if (r.success != (r.failure == Failure::kNone)) {
-    in.Fail("failure", r.success ? "expected null for a successful trial" : "expected a failure name for a failed trial");
+    in.Fail("failure",
+            r.success ? "expected null for a successful trial" : "expected a failure name for a failed trial");
   }
   r.failure_detail = in.String("failure_detail");
   r.grasp_perturbation << in.Number("grasp_along_mm", Unit::kMm), in.Number("grasp_across_mm", Unit::kMm),

@@ -54,12 +54,12 @@ ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, 
 
   // The section in the peg_end frame K: the hole's opening must sit at hole_top as the section
   // sits at peg_end.
-  Isometry3 X_OK = Isometry3::Identity();  // K = peg_end
-  if (auto it = peg.keypoints.find("peg_end"); it != peg.keypoints.end()) X_OK = it->second;
-  if (!(X_OK.linear()(2, 2) >= std::cos(kAxisToleranceRad))) {
+  Isometry3 X_OPegEnd = Isometry3::Identity();
+  if (auto it = peg.keypoints.find("peg_end"); it != peg.keypoints.end()) X_OPegEnd = it->second;
+  if (!(X_OPegEnd.linear()(2, 2) >= std::cos(kAxisToleranceRad))) {
     throw std::invalid_argument(who + "peg_end's z axis is not the axis of the peg's section");
   }
-  const Isometry3 X_KO = X_OK.inverse();
+  const Isometry3 X_KO = X_OPegEnd.inverse();  // K = peg_end
   Polygon2 section;
   for (const Vector2d& p : peg.section_xy) section.push_back((X_KO * Vector3(p.x(), p.y(), 0)).head<2>());
   if (!IsConvexCcw(section, 1e-9) || !(Area(section) > 0)) {

@@ -2,12 +2,12 @@
 // object catalog, and file writing.
 #pragma once
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <unistd.h>
 
 namespace kpam2::experiment::testing {
 

@@ -1,8 +1,8 @@
 #include "experiment/scenario.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
@@ -139,9 +139,9 @@ TEST_F(ScenarioTest, TheNameDefaultsToTheFileName) {
 // One bad field: the error names the file and the exact JSON pointer and says what was expected.
 struct BadCase {
   const char* label;
-  const char* patch;    // merged into the minimal scenario
-  const char* pointer;  // where the error must point
-  const char* expected; // a fragment of the message
+  const char* patch;        // merged into the minimal scenario
+  const char* pointer;      // where the error must point
+  const char* expected;     // a fragment of the message
   bool own_wording = true;  // false: the message comes from kpam2_objects (PegParamsFromJson)
 };
 
@@ -205,19 +205,18 @@ const BadCase kBadCases[] = {
      "required for inline params"},
     {"inline params out of range", R"({"instances": [{"name": "p", "params": {"width_mm": 2}}]})",
      "/instances/0/params/width_mm", "[8, 30]", false},
+    {"bad instance name", R"({"instances": [{"name": "a b", "catalog": "peg_square_20"}]})", "/instances/0/name",
+     "letters, digits"},
     {"tuned_on not a bool", R"({"instances": [{"catalog": "peg_square_20", "tuned_on": "yes"}]})",
      "/instances/0/tuned_on", "true or false"},
     {"6-DOF baseline not yet", R"({"methods": [{"name": "pose_6dof", "trials": 5}]})", "/methods/0/name",
      "not available yet"},
-    {"unknown method", R"({"methods": [{"name": "magic", "trials": 5}]})", "/methods/0/name",
-     "closed_loop, open_loop"},
+    {"unknown method", R"({"methods": [{"name": "magic", "trials": 5}]})", "/methods/0/name", "closed_loop, open_loop"},
     {"zero trials", R"({"methods": [{"name": "closed_loop", "trials": 0}]})", "/methods/0/trials", "[1, 100000]"},
     {"fractional trials", R"({"methods": [{"name": "open_loop", "trials": 2.5}]})", "/methods/0/trials", "integer"},
-    {"duplicate method",
-     R"({"methods": [{"name": "closed_loop", "trials": 2}, {"name": "closed_loop", "trials": 3}]})",
+    {"duplicate method", R"({"methods": [{"name": "closed_loop", "trials": 2}, {"name": "closed_loop", "trials": 3}]})",
      "/methods/1/name", "duplicate method"},
-    {"method without trials", R"({"methods": [{"name": "closed_loop"}]})", "/methods/0/trials",
-     "missing required key"},
+    {"method without trials", R"({"methods": [{"name": "closed_loop"}]})", "/methods/0/trials", "missing required key"},
     {"no methods", R"({"methods": null})", "/methods", "missing required key"},
     {"negative sigma", R"({"perception": {"grasped": {"position_sigma_mm": -0.5}}})",
      "/perception/grasped/position_sigma_mm", "[0, 50] (mm)"},
@@ -418,10 +417,15 @@ TEST_F(ScenarioTest, ResolvedJsonOfDefaultsRoundTripsExactly) {
 
 TEST_F(ScenarioTest, ResolvedJsonHasStableKeyOrderUnitsAndTheKpam2Block) {
   const std::string text = ResolvedScenarioJson(LoadScenario(WriteScenario(Minimal()), objects()));
-  const std::vector<std::string> order = {
-      "\"name\"", "\"description\"", "\"task\"", "\"seed\"", "\"instances\"", "\"grasp\"", "\"placement\"",
-      "\"perception\"", "\"hole\"", "\"methods\"", "\"time_limit_s\"", "\"success_depth_mm\"",
-      "\"force_limit_N\"", "\"approach_height_mm\"", "\"sim\"", "\"renders\"", "\"kpam2\"", "\"git_revision\""};
+  const std::vector<std::string> order = {"\"name\"",          "\"description\"",
+                                          "\"task\"",          "\"seed\"",
+                                          "\"instances\"",     "\"grasp\"",
+                                          "\"placement\"",     "\"perception\"",
+                                          "\"hole\"",          "\"methods\"",
+                                          "\"time_limit_s\"",  "\"success_depth_mm\"",
+                                          "\"force_limit_N\"", "\"approach_height_mm\"",
+                                          "\"sim\"",           "\"renders\"",
+                                          "\"kpam2\"",         "\"git_revision\""};
   size_t at = 0;
   for (const auto& key : order) {
     const size_t found = text.find(key, at);

@@ -77,7 +77,7 @@ TEST(Tables, CellFormatRoundsHalfUp) {
   EXPECT_EQ(FormatCell(19, 20), "19/20 (95%)");
   EXPECT_EQ(FormatCell(0, 20), "0/20 (0%)");
   EXPECT_EQ(FormatCell(20, 20), "20/20 (100%)");
-  EXPECT_EQ(FormatCell(1, 8), "1/8 (13%)");  // 12.5 %
+  EXPECT_EQ(FormatCell(1, 8), "1/8 (13%)");   // 12.5 %
   EXPECT_EQ(FormatCell(1, 40), "1/40 (3%)");  // 2.5 %
 }
 
@@ -122,8 +122,7 @@ TEST(Tables, DisplayNames) {
 TEST(Tables, MarkdownHasTableOneBreakdownAndInstances) {
   const std::string md = FormatTableMarkdown(PaperLikeRecords());
   EXPECT_NE(md.find("| Task | Our method (closed loop) | Open-loop baseline |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| Printed peg-hole | 12/45 (27%) [16.0–41.0%] | 19/20 (95%) [76.4–99.1%] |"),
-            std::string::npos)
+  EXPECT_NE(md.find("| Printed peg-hole | 12/45 (27%) [16.0–41.0%] | 19/20 (95%) [76.4–99.1%] |"), std::string::npos)
       << md;
   EXPECT_NE(md.find("| my_task | — | 1/4 (25%)"), std::string::npos) << md;
   EXPECT_NE(md.find("| Printed peg-hole | Our method (closed loop) | 12/45 (27%) | 7 jam; 3 no overlap; 2 collision "

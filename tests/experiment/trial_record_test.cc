@@ -1,9 +1,9 @@
 #include "experiment/trial_record.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "common/error.h"
 
@@ -40,9 +40,9 @@ TrialRecord SampleRecord() {
 }
 
 TEST(Failure, NamesRoundTrip) {
-  const Failure all[] = {Failure::kNone,       Failure::kJam,     Failure::kNoOverlap,
-                         Failure::kCollisionWithFixture, Failure::kForceLimit, Failure::kTimeout,
-                         Failure::kJointLimit, Failure::kSimDiverged, Failure::kError};
+  const Failure all[] = {Failure::kNone,       Failure::kJam,     Failure::kNoOverlap,  Failure::kCollisionWithFixture,
+                         Failure::kForceLimit, Failure::kTimeout, Failure::kJointLimit, Failure::kSimDiverged,
+                         Failure::kError};
   for (Failure f : all) EXPECT_EQ(FailureFromString(ToString(f)), f) << ToString(f);
   EXPECT_EQ(ToString(Failure::kCollisionWithFixture), "collision_with_fixture");
   EXPECT_EQ(ToString(Failure::kNoOverlap), "no_overlap");

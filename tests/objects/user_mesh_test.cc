@@ -83,8 +83,9 @@ TEST(UserPeg, HexagonalPrismSectionMatches) {
     EXPECT_NEAR(peg.grasp_width_m, rotation == 0 ? 2 * kApothem : peg.grasp_width_m, 1e-8);
     // Its hole: width across flats = 2 · apothem + clearance.
     const ObjectInstance hole = MakeHoleFor(peg, HoleParams(), dir + "/out");
+    ASSERT_EQ(hole.section_xy.size(), 6u);
     for (int k = 0; k < 6; ++k) {
-      EXPECT_NEAR(-SignedDistance(hole.section_xy, Vector2d::Zero()), kApothem + 0.0001, 1e-8);
+      EXPECT_NEAR(FacetNormal(hole.section_xy, k).dot(hole.section_xy[k]), kApothem + 0.0001, 1e-8) << k;
     }
   }
 }
