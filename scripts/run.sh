@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
-# Quick start, part 1: install what is missing, build Release, run the default job and print its
-# table. Until a task exists the default job is the platform demo (`kpam2 demo`).
-# Usage: scripts/run.sh [kpam2 arguments…]   (default: demo --out results/demo)
+# Quick start, part 1: install what is missing, build Release, run the default scenario and print
+# its table (the short peg-hole run: both methods, two pegs, under two minutes).
+# Usage: scripts/run.sh [SCENARIO.json [kpam2 run options…]]
+#        scripts/run.sh demo            the platform demo instead
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh kpam2
-if [ $# -eq 0 ]; then
-  set -- demo --out results/demo
+if [ "${1:-}" = "demo" ]; then
+  shift
+  exec build/kpam2 demo --out results/demo "$@"
 fi
-exec build/kpam2 "$@"
+scenario="${1:-scenarios/smoke/peg_hole_short.json}"
+[ $# -gt 0 ] && shift
+name=$(basename "$scenario" .json)
+exec build/kpam2 run "$scenario" --out "results/$name" "$@"

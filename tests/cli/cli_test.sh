@@ -45,4 +45,31 @@ check 2 "demo with a bad URDF" "$kpam2" demo --urdf "$data/urdf/zero_mass.urdf" 
 [ -e /tmp/kpam2-cli-test-unused ] && { echo "FAIL: demo with bad URDF wrote its output dir"; fail=1; }
 check 0 "the default robot loads" "$kpam2" robot "$(dirname "$0")/../../objects/robots/iiwa7.urdf"
 expect_in "q[6]" "seven arm joints listed"
+# Scenarios: validate, bad input, nothing written, determinism through the CLI.
+tmp=$(mktemp -d)
+check 0 "validate a good scenario" "$kpam2" validate "$data/scenarios/tiny.json"
+expect_in "valid" "validate"
+check 2 "validate a scenario with three errors" "$kpam2" validate "$data/scenarios/bad_three_errors.json"
+expect_in "bad_three_errors.json" "bad scenario names the file"
+expect_in "/instances/0/catalog" "unknown catalog name"
+expect_in "/grasp/roll_deg" "reversed range"
+expect_in "/methods/0/trials" "zero trials"
+expect_in "/colour" "unknown key"
+check 2 "validate a file that is not JSON" "$kpam2" validate "$data/scenarios/not_json.json"
+expect_in "not_json.json" "not JSON"
+check 2 "validate a missing file" "$kpam2" validate "$data/scenarios/nope.json"
+check 2 "run a bad scenario" "$kpam2" run "$data/scenarios/bad_three_errors.json" --out "$tmp/bad"
+[ -e "$tmp/bad" ] && { echo "FAIL: a bad scenario wrote $tmp/bad"; fail=1; }
+check 0 "run the tiny scenario" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/a" --quiet
+expect_in "Printed peg-hole" "run prints Table I"
+for f in trials.jsonl table.md table.csv table.tex scenario.resolved.json timing.jsonl renders/closed_loop_0_first.png renders/closed_loop_0_last.png; do
+  [ -s "$tmp/a/$f" ] || { echo "FAIL: run did not write $f"; fail=1; }
+done
+check 0 "run it again" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/b" --quiet
+cmp -s "$tmp/a/trials.jsonl" "$tmp/b/trials.jsonl" && echo "ok: same scenario, byte-identical trials.jsonl" || { echo "FAIL: trials.jsonl differs between runs"; fail=1; }
+check 0 "the resolved scenario runs" "$kpam2" validate "$tmp/a/scenario.resolved.json"
+check 0 "table rebuilds from trials.jsonl" "$kpam2" table "$tmp/a" "$tmp/b"
+expect_in "2/2" "table over two runs counts both"
+check 2 "table of a directory without trials" "$kpam2" table "$tmp/nowhere"
+rm -rf "$tmp"
 exit $fail
