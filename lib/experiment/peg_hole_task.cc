@@ -1,6 +1,7 @@
 #include "experiment/peg_hole_task.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 
@@ -127,6 +128,8 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
                                const FrameHook& hook) {
   KPAM2_DEMAND(s.peg && s.hole, "trial setup without objects");
   PegHoleOutcome out;
+  using Clock = std::chrono::steady_clock;
+  const auto trial_start = Clock::now();
   sim::World world(robot, Isometry3::Identity(), s.sim);
   const PegHoleScene scene = BuildPegHoleScene(world, s);
   const RobotModel& mw = world.robot();  // with the peg attached: the physics, not the controller
@@ -211,7 +214,10 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
       RobotState rc = r.robot;
       rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
       Apply(world, controller.Calc(controller_model, rc, K, cmd_W, dt), ik.q);
+      const auto step_start = Clock::now();
       world.Step();
+      out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
+      ++out.steps;
 
       // What the physics did this step.
       // The net contact force on the tool side (peg and gripper), as the wrist sensor would see it.
@@ -243,6 +249,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
     out.detail = std::string(sim::ToString(e.reason())) + ": " + e.what();
   }
   out.sim_time_s = world.time_s() - t_start;
+  out.trial_wall_s = std::chrono::duration<double>(Clock::now() - trial_start).count();
 
   // Score from the true state.
   const Isometry3 X_WK_true = world.CalcLinkPoseFromSim(peg_link) * s.peg->keypoints.at("peg_end");

@@ -47,6 +47,11 @@ struct PegHoleOutcome {
   double peak_penetration_m = 0;
   double sim_time_s = 0;
   std::string last_phase;
+  // Wall-clock time spent inside World::Step and in the whole trial (s): for timing.jsonl and the
+  // harness-overhead benchmark, never for trials.jsonl.
+  double physics_wall_s = 0;
+  double trial_wall_s = 0;
+  long steps = 0;
 };
 
 // Called at the first and last frame (and never otherwise) with the world, for renders.

@@ -145,6 +145,7 @@ std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
       if (i < s.renders) hook = renderer.Hook(method.name + "_" + std::to_string(i), setup.X_WH);
 
       const auto t0 = std::chrono::steady_clock::now();
+      double physics_s = 0;
       try {
         std::unique_ptr<Agent> agent = MakeAgent(method.name, s);
         const PegHoleOutcome out = RunPegHoleTrial(robot, setup, *agent, hook);
@@ -157,6 +158,7 @@ std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
         r.peak_penetration_m = out.peak_penetration_m;
         r.penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
         r.sim_time_s = out.sim_time_s;
+        physics_s = out.physics_wall_s;
       } catch (const InputError&) {
         throw;
       } catch (const std::exception& e) {
@@ -168,7 +170,8 @@ std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
       trials << ToJsonLine(r) << "\n";
       trials.flush();
       char line[160];
-      std::snprintf(line, sizeof line, "{\"id\": \"%s\", \"wall_s\": %.4f}\n", r.id.c_str(), wall);
+      std::snprintf(line, sizeof line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": %.4f}\n", r.id.c_str(),
+                    wall, physics_s);
       timing << line;
       timing.flush();
       failures += !r.success;
