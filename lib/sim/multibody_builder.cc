@@ -13,7 +13,9 @@
 namespace kpam2::sim {
 
 btCollisionShape* ShapeStore::MakeCompound(const std::vector<Geometry>& geometry, const Isometry3& X_IO) {
-  auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/false);
+  // The AABB tree lets compound–compound contact (a many-box peg in a ring of wall boxes) test
+  // only the child pairs whose boxes overlap, instead of all of them.
+  auto compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/true);
   int n = 0;
   for (const Geometry& g : geometry) {
     std::unique_ptr<btCollisionShape> shape;
