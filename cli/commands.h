@@ -16,6 +16,7 @@ struct RunOptions {
   std::string scenario;
   std::string out_dir;  // default results/<scenario name>
   bool quiet = false;
+  int threads = 1;
 };
 
 // Each returns the process exit code; InputError propagates (→ exit code 2).

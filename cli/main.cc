@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("scenario", run.scenario, "Scenario JSON")->required();
   run_cmd->add_option("--out", run.out_dir, "Output directory (default results/<scenario name>)");
   run_cmd->add_flag("--quiet", run.quiet, "No progress lines");
+  run_cmd->add_option("-j,--jobs", run.threads, "Trials in parallel (results identical to -j 1)")->check(CLI::Range(1, 256));
 
   std::string validate_path;
   CLI::App* validate_cmd = app.add_subcommand("validate", "Check a scenario without running it");

@@ -29,6 +29,7 @@ int RunRun(const RunOptions& o) {
   experiment::RunOptions ro;
   ro.out_dir = out;
   ro.progress = !o.quiet;
+  ro.threads = o.threads;
   const auto records = experiment::RunScenario(s, ro);
   std::printf("%s", experiment::FormatTableMarkdown(records).c_str());
   std::printf("\nresults: %s/ (trials.jsonl, table.md, table.csv, table.tex, renders/)\n", out.c_str());

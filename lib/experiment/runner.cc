@@ -6,6 +6,9 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <atomic>
+#include <mutex>
+#include <thread>
 
 #include "agent/insertion_agent.h"
 #include "agent/open_loop_agent.h"
@@ -68,6 +71,66 @@ class TrialRenderer {
   std::unique_ptr<render::OsmesaContext> context_;
 };
 
+// One trial of `method` on the draws `d`: builds the setup from the draws (truth for the world,
+// truth × detection error for perception), runs it and fills the record. Never throws for a
+// failure inside the trial: that becomes Failure::kError with the message.
+TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const std::string& method,
+                        const TrialDraws& d, const FrameHook& hook, double* physics_s) {
+  TrialRecord r;
+  r.trial = d.index;
+  r.id = method + "/" + std::to_string(d.index);
+  r.task = s.task;
+  r.method = method;
+  r.instance = inst.peg.name;
+  r.instance_tuned_on = inst.tuned_on;
+  r.seed = d.seed;
+  r.grasp_perturbation = d.grasp;
+  r.placement = d.placement;
+  r.peg_keypoint_error_m = d.peg_error.translation().norm();
+  r.peg_keypoint_error_rad = Angle(d.peg_error);
+  r.hole_keypoint_error_m = d.hole_error.translation().norm();
+  r.hole_keypoint_error_rad = Angle(d.hole_error);
+
+  PegHoleTrialSetup setup;
+  setup.peg = &inst.peg;
+  setup.hole = &inst.hole;
+  const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
+  setup.X_GO = X_OG.inverse();
+  const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("peg_end");
+  setup.X_GK_est = X_GK_true * d.peg_error;
+  Isometry3 X_WHo = Isometry3::Identity();  // the hole body frame is its hole_top frame
+  X_WHo.linear() = Eigen::AngleAxisd(d.placement[2], Vector3::UnitZ()).toRotationMatrix();
+  X_WHo.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
+  setup.X_WH = X_WHo * inst.hole.keypoints.at("hole_top");
+  setup.X_WH_est = setup.X_WH * d.hole_error;
+  setup.approach_height_m = s.approach_height_m;
+  setup.time_limit_s = s.time_limit_s;
+  setup.success_depth_m = s.success_depth_m;
+  setup.force_limit_N = s.force_limit_N;
+  setup.clearance_m = s.hole.clearance_m;
+  setup.sim = s.sim;
+  setup.sensor_seed = d.sensor_seed;
+  try {
+    std::unique_ptr<Agent> agent = MakeAgent(method, s);
+    const PegHoleOutcome out = RunPegHoleTrial(robot, setup, *agent, hook);
+    r.success = out.success;
+    r.failure = out.failure;
+    r.failure_detail = out.detail;
+    r.final_depth_m = out.final_depth_m;
+    r.final_lateral_m = out.final_lateral_m;
+    r.peak_force_N = out.peak_force_N;
+    r.peak_penetration_m = out.peak_penetration_m;
+    r.penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
+    r.sim_time_s = out.sim_time_s;
+    *physics_s = out.physics_wall_s;
+  } catch (const std::exception& e) {
+    r.success = false;
+    r.failure = Failure::kError;
+    r.failure_detail = e.what();
+  }
+  return r;
+}
+
 }  // namespace
 
 std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario) {
@@ -93,98 +156,81 @@ std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
   std::vector<InstancePair> instances;
   for (const auto& spec : s.instances) instances.push_back(BuildInstance(s, spec, objects_out));
   const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const std::string render_dir = o.out_dir + "/renders";
+  fs::create_directories(render_dir);
+
+  // The trial list, in output order: method by method, trial index ascending.
+  struct Job {
+    const MethodSpec* method;
+    int index;
+  };
+  std::vector<Job> jobs;
+  for (const MethodSpec& m : s.methods)
+    for (int i = 0; i < m.trials; ++i) jobs.push_back({&m, i});
+  struct Result {
+    TrialRecord record;
+    double wall_s = 0, physics_s = 0;
+    bool ready = false;
+  };
+  std::vector<Result> results(jobs.size());
 
   std::ofstream trials(o.out_dir + "/trials.jsonl", std::ios::trunc);
   std::ofstream timing(o.out_dir + "/timing.jsonl", std::ios::trunc);
-  fs::create_directories(o.out_dir + "/renders");
-  TrialRenderer renderer(o.out_dir + "/renders");
-  std::vector<TrialRecord> records;
-  int total = 0, done = 0;
-  for (const auto& m : s.methods) total += m.trials;
+  std::mutex mutex;  // guards results[].ready, the files, the counters and stderr
+  size_t next_to_write = 0;
+  int done = 0, failures = 0;
+  std::atomic<size_t> next_job{0};
   const auto run_start = std::chrono::steady_clock::now();
-  for (const MethodSpec& method : s.methods) {
-    int failures = 0;
-    for (int i = 0; i < method.trials; ++i) {
-      const TrialDraws d = DrawTrial(s, i);
-      const InstancePair& inst = instances[d.instance];
-      TrialRecord r;
-      r.trial = i;
-      r.id = method.name + "/" + std::to_string(i);
-      r.task = s.task;
-      r.method = method.name;
-      r.instance = inst.peg.name;
-      r.instance_tuned_on = inst.tuned_on;
-      r.seed = d.seed;
-      r.grasp_perturbation = d.grasp;
-      r.placement = d.placement;
-      r.peg_keypoint_error_m = d.peg_error.translation().norm();
-      r.peg_keypoint_error_rad = Angle(d.peg_error);
-      r.hole_keypoint_error_m = d.hole_error.translation().norm();
-      r.hole_keypoint_error_rad = Angle(d.hole_error);
 
-      PegHoleTrialSetup setup;
-      setup.peg = &inst.peg;
-      setup.hole = &inst.hole;
-      const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
-      setup.X_GO = X_OG.inverse();
-      const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("peg_end");
-      setup.X_GK_est = X_GK_true * d.peg_error;
-      Isometry3 X_WHo = Isometry3::Identity();  // the hole body frame is its hole_top frame
-      X_WHo.linear() = Eigen::AngleAxisd(d.placement[2], Vector3::UnitZ()).toRotationMatrix();
-      X_WHo.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-      setup.X_WH = X_WHo * inst.hole.keypoints.at("hole_top");
-      setup.X_WH_est = setup.X_WH * d.hole_error;
-      setup.approach_height_m = s.approach_height_m;
-      setup.time_limit_s = s.time_limit_s;
-      setup.success_depth_m = s.success_depth_m;
-      setup.force_limit_N = s.force_limit_N;
-      setup.clearance_m = s.hole.clearance_m;
-      setup.sim = s.sim;
-      setup.sensor_seed = d.sensor_seed;
+  auto worker = [&]() {
+    for (size_t k = next_job++; k < jobs.size(); k = next_job++) {
+      const Job& job = jobs[k];
+      Result res;
+      TrialRenderer renderer(render_dir);
       FrameHook hook;
-      if (i < s.renders) hook = renderer.Hook(method.name + "_" + std::to_string(i), setup.X_WH);
-
-      const auto t0 = std::chrono::steady_clock::now();
-      double physics_s = 0;
-      try {
-        std::unique_ptr<Agent> agent = MakeAgent(method.name, s);
-        const PegHoleOutcome out = RunPegHoleTrial(robot, setup, *agent, hook);
-        r.success = out.success;
-        r.failure = out.failure;
-        r.failure_detail = out.detail;
-        r.final_depth_m = out.final_depth_m;
-        r.final_lateral_m = out.final_lateral_m;
-        r.peak_force_N = out.peak_force_N;
-        r.peak_penetration_m = out.peak_penetration_m;
-        r.penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
-        r.sim_time_s = out.sim_time_s;
-        physics_s = out.physics_wall_s;
-      } catch (const InputError&) {
-        throw;
-      } catch (const std::exception& e) {
-        r.success = false;
-        r.failure = Failure::kError;
-        r.failure_detail = e.what();
+      const TrialDraws d = DrawTrial(s, job.index);
+      if (job.index < s.renders) {
+        Isometry3 X_WH = Isometry3::Identity();
+        X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
+        hook = renderer.Hook(job.method->name + "_" + std::to_string(job.index), X_WH);
       }
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      trials << ToJsonLine(r) << "\n";
-      trials.flush();
-      char line[160];
-      std::snprintf(line, sizeof line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": %.4f}\n", r.id.c_str(),
-                    wall, physics_s);
-      timing << line;
-      timing.flush();
-      failures += !r.success;
+      const auto t0 = std::chrono::steady_clock::now();
+      res.record = RunOneTrial(s, instances[d.instance], robot, job.method->name, d, hook, &res.physics_s);
+      res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::lock_guard<std::mutex> lock(mutex);
+      results[k] = std::move(res);
+      results[k].ready = true;
       ++done;
+      failures += !results[k].record.success;
+      // Write the finished prefix, so the files are always in trial order and whole.
+      for (; next_to_write < results.size() && results[next_to_write].ready; ++next_to_write) {
+        const Result& w = results[next_to_write];
+        trials << ToJsonLine(w.record) << "\n";
+        char line[200];
+        std::snprintf(line, sizeof line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": %.4f}\n",
+                      w.record.id.c_str(), w.wall_s, w.physics_s);
+        timing << line;
+      }
+      trials.flush();
+      timing.flush();
       if (o.progress) {
+        const TrialRecord& r = results[k].record;
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
-        std::fprintf(stderr, "[%d/%d] %-16s %-22s %-8s %-22s  failures %d  elapsed %.0f s\n", done, total, r.id.c_str(),
-                     r.instance.c_str(), r.success ? "success" : "failure",
+        std::fprintf(stderr, "[%d/%zu] %-16s %-22s %-8s %-22s  failures %d  elapsed %.0f s\n", done, jobs.size(),
+                     r.id.c_str(), r.instance.c_str(), r.success ? "success" : "failure",
                      r.success ? "" : ToString(r.failure).c_str(), failures, elapsed);
       }
-      records.push_back(std::move(r));
     }
-  }
+  };
+  const int threads = std::max(1, std::min<int>(o.threads, static_cast<int>(jobs.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+
+  std::vector<TrialRecord> records;
+  records.reserve(results.size());
+  for (auto& r : results) records.push_back(std::move(r.record));
   WriteTables(records, o.out_dir);
   return records;
 }

@@ -19,6 +19,7 @@ std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scen
 struct RunOptions {
   std::string out_dir;        // created; holds trials.jsonl, timing.jsonl, tables, renders, objects
   bool progress = true;       // a line per trial on stderr
+  int threads = 1;            // trials in parallel, one Bullet world each; results identical to 1
 };
 
 // Runs the scenario. Writes out_dir/scenario.resolved.json first, then appends each finished

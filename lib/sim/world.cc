@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
@@ -94,7 +95,8 @@ struct World::Impl {
 
   Impl(const RobotModel& r, const Isometry3& X, const WorldParams& p, const std::string& sj)
       : params(p), robot(r), X_WB(X), sensor_joint(sj) {
-    gCalculateCombinedFrictionCallback = &CombineFriction;
+    static std::once_flag friction_once;  // Bullet's callback is a process-wide pointer
+    std::call_once(friction_once, [] { gCalculateCombinedFrictionCallback = &CombineFriction; });
     world = std::make_unique<btMultiBodyDynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
     world->setGravity(ToBt(params.gravity_W));
     btContactSolverInfo& info = world->getSolverInfo();

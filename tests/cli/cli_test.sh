@@ -67,6 +67,9 @@ for f in trials.jsonl table.md table.csv table.tex scenario.resolved.json timing
 done
 check 0 "run it again" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/b" --quiet
 cmp -s "$tmp/a/trials.jsonl" "$tmp/b/trials.jsonl" && echo "ok: same scenario, byte-identical trials.jsonl" || { echo "FAIL: trials.jsonl differs between runs"; fail=1; }
+check 0 "run it on two threads" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/c" --quiet -j 2
+cmp -s "$tmp/a/trials.jsonl" "$tmp/c/trials.jsonl" && echo "ok: -j 2 gives the same trials.jsonl as -j 1" || { echo "FAIL: -j 2 differs from -j 1"; fail=1; }
+check 2 "-j 0 is a usage error" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/d" -j 0
 check 0 "the resolved scenario runs" "$kpam2" validate "$tmp/a/scenario.resolved.json"
 check 0 "table rebuilds from trials.jsonl" "$kpam2" table "$tmp/a" "$tmp/b"
 expect_in "2/2" "table over two runs counts both"
