@@ -107,5 +107,50 @@ TEST(ControlInSim, KeypointWrenchAgainstARigidSurfaceGivesThatContactForce) {
   EXPECT_LT(Angular(F_K_K_mean).norm(), 0.05);
 }
 
+TEST(ControlInSim, DraggingAPressedPegReadsCoulombFrictionOnTheSensor) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  World world(m, Isometry3::Identity(), WorldParams{});
+  world.AddBody(testing::Table());  // friction 0.5
+  const double L = 0.10;
+  const VectorX q0 = testing::ToolDownConfiguration(m, Vector3(0.6, 0.0, L + 0.001));
+  world.SetRobotState(q0, VectorX::Zero(q0.size()));
+  Isometry3 X_GP = Isometry3::Identity();
+  X_GP.translation() = Vector3(0, 0, L);
+  BodySpec peg = testing::SquarePeg(0.02, L - 0.02, 0.3, Isometry3::Identity());  // friction 0.3
+  peg.X_WO.translation() = Vector3(3, 3, 3);
+  world.AttachBody(world.AddBody(peg), "gripper_tool", X_GP);
+  const RobotModel& mw = world.robot();
+  const AttachedFrame K{mw.LinkIndex("peg"), Isometry3::Identity()};
+  TorqueControllerParams p;
+  p.translational_stiffness_N_per_m.z() = 0;
+  const TorqueController ctrl(p);
+  KeypointCommand c;
+  c.type = KeypointCommand::Type::kImpedance;
+  c.X_WK_ref = CalcLinkPoses(mw, Isometry3::Identity(), world.q())[K.link];
+  const double push_N = 10.0, speed = 0.01;
+  c.F_K_W = Spatial(Vector3::Zero(), Vector3(0, 0, -push_N));
+  const double dt = world.params().time_step_s;
+  Vector3 f_contact_W = Vector3::Zero();
+  const int steps = 1500, window = 500;
+  for (int i = 0; i < steps; ++i) {
+    if (i >= 500) {  // settled on the table: drag along +x at 10 mm/s
+      c.X_WK_ref.translation().x() += speed * dt;
+      c.V_WK_W = Spatial(Vector3::Zero(), Vector3(speed, 0, 0));
+    }
+    Apply(world, ctrl.Calc(mw, Measure(world), K, c, dt), JointMode::kPosition);
+    world.Step();
+    if (i >= steps - window) {
+      // The sensor reading minus the tool side's weight: the contact force on the tool, in W.
+      const Isometry3 X_WS = world.CalcLinkPoseFromSim(world.sensor_link());
+      const Vector3 f_W = X_WS.linear() * Linear(world.CalcSensorWrench());
+      f_contact_W += (f_W - CalcSubtreeMass(mw, world.sensor_link()) * world.params().gravity_W) / window;
+    }
+  }
+  const double mu = 2 * 0.3 * 0.5 / (0.3 + 0.5);  // the combined coefficient, 2ab/(a+b)
+  EXPECT_NEAR(f_contact_W.z(), push_N, 0.05 * push_N);         // the table pushes back up
+  EXPECT_NEAR(f_contact_W.x(), -mu * push_N, 0.1 * mu * push_N);  // kinetic friction opposes the drag
+  EXPECT_NEAR(f_contact_W.y(), 0.0, 0.05 * mu * push_N);
+}
+
 }  // namespace
 }  // namespace kpam2::sim
