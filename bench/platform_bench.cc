@@ -5,6 +5,7 @@
 #include "control/torque_controller.h"
 #include "control/velocity_controller.h"
 #include "robot/kinematics.h"
+#include "sim/robot_io.h"
 #include "sim/world.h"
 
 namespace kpam2 {
@@ -76,20 +77,8 @@ struct Setup {
   }
 
   void ControlAndStep() {
-    const RobotModel& m = world->robot();
-    RobotState s;
-    s.q = world->q();
-    s.v = world->v();
-    s.X_WL = CalcLinkPoses(m, world->X_WB(), s.q);
-    const JointCommand c = ctrl.Calc(m, s, K, cmd, 1e-3);
-    std::vector<JointMode> modes(m.num_positions(), JointMode::kPosition);
-    VectorX u = s.q;
-    for (size_t k = 0; k < c.joints.size(); ++k) {
-      modes[c.joints[k]] = c.mode;
-      u[c.joints[k]] = c.values[k];
-    }
-    world->SetJointModes(modes);
-    world->SetJointCommand(u);
+    const JointCommand c = ctrl.Calc(world->robot(), sim::MeasureRobotState(*world), K, cmd, 1e-3);
+    sim::ApplyJointCommand(*world, c, world->q());
     world->Step();
   }
 };

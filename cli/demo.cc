@@ -11,6 +11,7 @@
 #include "perception/kinematic_tracker.h"
 #include "render/renderer.h"
 #include "robot/kinematics.h"
+#include "sim/robot_io.h"
 #include "sim/world.h"
 #include "viz/world_scene.h"
 
@@ -24,26 +25,6 @@ Geometry Box(const Vector3& size, const Vector3& center, const Eigen::Vector4d& 
   g.X_LG.translation() = center;
   g.rgba = rgba;
   return g;
-}
-
-RobotState Measure(const sim::World& w) {
-  RobotState s;
-  s.q = w.q();
-  s.v = w.v();
-  s.X_WL = CalcLinkPoses(w.robot(), w.X_WB(), s.q);
-  return s;
-}
-
-// Arm joints from the controller, fingers held where they are.
-void Apply(sim::World& w, const JointCommand& c) {
-  std::vector<JointMode> modes(w.robot().num_positions(), JointMode::kPosition);
-  VectorX cmd = w.q();
-  for (size_t k = 0; k < c.joints.size(); ++k) {
-    modes[c.joints[k]] = c.mode;
-    cmd[c.joints[k]] = c.values[k];
-  }
-  w.SetJointModes(modes);
-  w.SetJointCommand(cmd);
 }
 
 void RenderTo(render::OsmesaContext& ctx, const sim::World& world, const Vector3& target, const std::string& path) {
@@ -112,7 +93,7 @@ int RunDemo(const DemoOptions& o) {
   auto sense = [&]() {
     SensorReadings r;
     r.time_s = world.time_s();
-    r.robot = Measure(world);
+    r.robot = sim::MeasureRobotState(world);
     r.F_S_S = world.CalcSensorWrench();
     return perception.Calc(m, r);
   };
@@ -127,7 +108,7 @@ int RunDemo(const DemoOptions& o) {
   const VelocityController vel;
   KeypointCommand hold;
   for (int i = 0; i < 300; ++i) {
-    Apply(world, vel.Calc(m, Measure(world), K, hold, dt));
+    sim::ApplyJointCommand(world, vel.Calc(m, sim::MeasureRobotState(world), K, hold, dt), world.q());  // fingers held where they are
     world.Step();
   }
   report("hold (eq. 1, zero twist)");
@@ -135,7 +116,7 @@ int RunDemo(const DemoOptions& o) {
   KeypointCommand down;
   down.V_WK_W = Spatial(Vector3::Zero(), Vector3(0, 0, -0.02));
   while (sense().keypoints[0].X_WK.translation().z() > 0.01) {
-    Apply(world, vel.Calc(m, Measure(world), K, down, dt));
+    sim::ApplyJointCommand(world, vel.Calc(m, sim::MeasureRobotState(world), K, down, dt), world.q());  // fingers held where they are
     world.Step();
   }
   report("descend (eq. 1, twist -20 mm/s)");
@@ -149,7 +130,7 @@ int RunDemo(const DemoOptions& o) {
   press.X_WK_ref = sense().keypoints[0].X_WK;
   press.F_K_W = Spatial(Vector3::Zero(), Vector3(0, 0, -8.0));
   for (int i = 0; i < 1500; ++i) {
-    Apply(world, torque.Calc(m, Measure(world), K, press, dt));
+    sim::ApplyJointCommand(world, torque.Calc(m, sim::MeasureRobotState(world), K, press, dt), world.q());  // fingers held where they are
     world.Step();
   }
   report("press 8 N (eq. 2, impedance)");

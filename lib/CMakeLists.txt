@@ -25,6 +25,7 @@ add_library(kpam2_sim STATIC
   sim/world.cc
   sim/bullet_convert.cc
   sim/multibody_builder.cc
+  sim/robot_io.cc
 )
 target_include_directories(kpam2_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_sim PUBLIC kpam2_core PRIVATE PkgConfig::BULLET)

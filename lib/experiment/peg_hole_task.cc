@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "perception/kinematic_tracker.h"
 #include "robot/kinematics.h"
+#include "sim/robot_io.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -46,25 +47,6 @@ double Inradius(const std::vector<Eigen::Vector2d>& poly) {
     r = std::min(r, std::abs(n.dot(a)));
   }
   return poly.empty() ? 0.0 : r;
-}
-
-RobotState Measure(const sim::World& w) {
-  RobotState s;
-  s.q = w.q();
-  s.v = w.v();
-  s.X_WL = CalcLinkPoses(w.robot(), w.X_WB(), s.q);
-  return s;
-}
-
-void Apply(sim::World& w, const JointCommand& c, const VectorX& hold_q) {
-  std::vector<JointMode> modes(w.robot().num_positions(), JointMode::kPosition);
-  VectorX cmd = hold_q;
-  for (size_t k = 0; k < c.joints.size(); ++k) {
-    modes[c.joints[k]] = c.mode;
-    cmd[c.joints[k]] = c.values[k];
-  }
-  w.SetJointModes(modes);
-  w.SetJointCommand(cmd);
 }
 
 // The robot model plus a payload identified from the wrist reading at rest F_rest_S ([τ; f] the
@@ -200,7 +182,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
     while (world.time_s() - t_start < s.time_limit_s) {
       SensorReadings r;
       r.time_s = world.time_s() - t_start;
-      r.robot = Measure(world);
+      r.robot = sim::MeasureRobotState(world);
       r.F_S_S = MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
       const PerceivedKeypoints p = perception.Calc(robot, r);
       AgentInput in;
@@ -213,7 +195,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
       const KeypointCommand cmd_W = ToWorld(s.X_WH_est, a.command_N);
       RobotState rc = r.robot;
       rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
-      Apply(world, controller.Calc(controller_model, rc, K, cmd_W, dt), ik.q);
+      sim::ApplyJointCommand(world, controller.Calc(controller_model, rc, K, cmd_W, dt), ik.q);
       const auto step_start = Clock::now();
       world.Step();
       out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();

@@ -4,30 +4,11 @@
 #include "control/torque_controller.h"
 #include "control/velocity_controller.h"
 #include "sensing/wrench.h"
+#include "sim/robot_io.h"
 #include "sim_fixtures.h"
 
 namespace kpam2::sim {
 namespace {
-
-RobotState Measure(const World& w) {
-  RobotState s;
-  s.q = w.q();
-  s.v = w.v();
-  s.X_WL = CalcLinkPoses(w.robot(), w.X_WB(), s.q);
-  return s;
-}
-
-void Apply(World& w, const JointCommand& c, JointMode others) {
-  std::vector<JointMode> modes(w.robot().num_positions(), others);
-  VectorX cmd = VectorX::Zero(w.robot().num_positions());
-  if (others == JointMode::kPosition) cmd = w.q();
-  for (size_t k = 0; k < c.joints.size(); ++k) {
-    modes[c.joints[k]] = c.mode;
-    cmd[c.joints[k]] = c.values[k];
-  }
-  w.SetJointModes(modes);
-  w.SetJointCommand(cmd);
-}
 
 TEST(ControlInSim, VelocityControllerTracksAKeypointTwist) {
   const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
@@ -45,12 +26,12 @@ TEST(ControlInSim, VelocityControllerTracksAKeypointTwist) {
   double worst = 0;
   const int steps = 1000;
   for (int i = 0; i < steps; ++i) {
-    const RobotState s = Measure(world);
-    Apply(world, ctrl.Calc(m, s, K, c, dt), JointMode::kPosition);
+    const RobotState s = MeasureRobotState(world);
+    ApplyJointCommand(world, ctrl.Calc(m, s, K, c, dt), world.q());
     world.Step();
     if (i == 50) X_WK0 = CalcLinkPoses(m, Isometry3::Identity(), world.q())[K.link] * K.X_LK;
     if (i > 50) {
-      const RobotState after = Measure(world);
+      const RobotState after = MeasureRobotState(world);
       const Vector6 V = CalcFrameJacobian(m, after.X_WL, K.link, K.X_LK.translation(), Matrix3::Identity()) * after.v;
       worst = std::max(worst, (V - c.V_WK_W).norm() / c.V_WK_W.norm());
     }
@@ -89,7 +70,7 @@ TEST(ControlInSim, KeypointWrenchAgainstARigidSurfaceGivesThatContactForce) {
   Vector6 F_K_K_mean = Vector6::Zero();
   const int steps = 1500, window = 200;
   for (int i = 0; i < steps; ++i) {
-    Apply(world, ctrl.Calc(mw, Measure(world), K, c, 1e-3), JointMode::kPosition);
+    ApplyJointCommand(world, ctrl.Calc(mw, MeasureRobotState(world), K, c, 1e-3), world.q());
     world.Step();
     if (i >= steps - window) {
       for (const Contact& ct : world.Contacts())
@@ -137,7 +118,7 @@ TEST(ControlInSim, DraggingAPressedPegReadsCoulombFrictionOnTheSensor) {
       c.X_WK_ref.translation().x() += speed * dt;
       c.V_WK_W = Spatial(Vector3::Zero(), Vector3(speed, 0, 0));
     }
-    Apply(world, ctrl.Calc(mw, Measure(world), K, c, dt), JointMode::kPosition);
+    ApplyJointCommand(world, ctrl.Calc(mw, MeasureRobotState(world), K, c, dt), world.q());
     world.Step();
     if (i >= steps - window) {
       // The sensor reading minus the tool side's weight: the contact force on the tool, in W.
