@@ -13,16 +13,30 @@ struct DemoOptions {
 };
 
 struct RunOptions {
+  std::string program = "kpam2";  // how kpam2 was invoked (argv[0]), for the printed resume command
   std::string scenario;
-  std::string out_dir;  // default results/<scenario name>
+  std::string out_dir;  // default results/<scenario name> (results/<scenario name>/shard_<I> for a shard)
   bool quiet = false;
   int threads = 1;
+  std::string shard;     // "I/N": only that slice of the trial list; empty: all trials
+  bool resume = false;   // keep the finished trials in out_dir, run the rest
+  bool overwrite = false;  // replace results already in out_dir
+};
+
+struct MergeOptions {
+  std::vector<std::string> dirs;  // result directories (shards)
+  std::string out_dir;
+  bool allow_partial = false;  // accept missing trials
+  bool overwrite = false;      // replace results already in out_dir
 };
 
 // Each returns the process exit code; InputError propagates (→ exit code 2).
 int RunDemo(const DemoOptions& options);
 int RunRobotInfo(const std::string& urdf);
+// `kpam2 run`: exit code 0, or 130 when interrupted (SIGINT/SIGTERM) after writing the finished
+// trials and printing the command that resumes the run.
 int RunRun(const RunOptions& options);
+int RunMerge(const MergeOptions& options);
 int RunValidate(const std::string& scenario);
 int RunTable(const std::vector<std::string>& dirs);
 

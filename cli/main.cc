@@ -21,9 +21,21 @@ int main(int argc, char** argv) {
   kpam2::cli::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "Run a scenario: every method on the same draws; trials, tables, renders");
   run_cmd->add_option("scenario", run.scenario, "Scenario JSON")->required();
-  run_cmd->add_option("--out", run.out_dir, "Output directory (default results/<scenario name>)");
-  run_cmd->add_flag("--quiet", run.quiet, "No progress lines");
+  run_cmd->add_option("--out", run.out_dir, "Output directory (default results/<scenario name>); refused if it holds results, see --resume, --overwrite");
+  run_cmd->add_flag("--quiet", run.quiet, "No progress on stderr");
   run_cmd->add_option("-j,--jobs", run.threads, "Trials in parallel (results identical to -j 1)")->check(CLI::Range(1, 256));
+  run_cmd->add_option("--shard", run.shard, "Run only slice I/N of the trial list (trial k of the method-major list goes to shard k mod N)");
+  CLI::Option* resume = run_cmd->add_flag("--resume", run.resume, "Continue the run in --out: keep its finished trials, run the rest");
+  CLI::Option* overwrite = run_cmd->add_flag("--overwrite", run.overwrite, "Replace the results already in --out");
+  resume->excludes(overwrite);
+  run.program = argc > 0 ? argv[0] : "kpam2";
+
+  kpam2::cli::MergeOptions merge;
+  CLI::App* merge_cmd = app.add_subcommand("merge", "Merge result directories (shards of one scenario) into one");
+  merge_cmd->add_option("dirs", merge.dirs, "Result directories to merge")->required();
+  merge_cmd->add_option("--out", merge.out_dir, "Output directory (created)")->required();
+  merge_cmd->add_flag("--allow-partial", merge.allow_partial, "Merge even when trials are missing");
+  merge_cmd->add_flag("--overwrite", merge.overwrite, "Replace the results already in --out");
 
   std::string validate_path;
   CLI::App* validate_cmd = app.add_subcommand("validate", "Check a scenario without running it");
@@ -47,6 +59,7 @@ int main(int argc, char** argv) {
     if (*demo_cmd) return kpam2::cli::RunDemo(demo);
     if (*robot_cmd) return kpam2::cli::RunRobotInfo(urdf);
     if (*run_cmd) return kpam2::cli::RunRun(run);
+    if (*merge_cmd) return kpam2::cli::RunMerge(merge);
     if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
     if (*table_cmd) return kpam2::cli::RunTable(table_dirs);
   } catch (const kpam2::InputError& e) {

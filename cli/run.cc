@@ -1,16 +1,82 @@
-// `kpam2 run`, `kpam2 validate`, `kpam2 table`: scenarios in, trial records and tables out.
+// `kpam2 run`, `kpam2 merge`, `kpam2 validate`, `kpam2 table`: scenarios in, trial records and tables out.
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "experiment/merge.h"
 #include "experiment/runner.h"
 #include "experiment/scenario.h"
 #include "experiment/tables.h"
 
 namespace kpam2::cli {
 namespace {
+
 std::string ObjectsDir() { return std::string(KPAM2_SOURCE_DIR) + "/objects"; }
+
+// Interrupts (SIGINT, SIGTERM) seen while a run is going. The first one makes the runner stop
+// taking new trials and finish those in flight; the second exits at once (every trial line
+// already on disk is whole, so the run resumes from there).
+std::atomic<int> g_interrupts{0};
+static_assert(std::atomic<int>::is_always_lock_free, "used from a signal handler");
+char g_stop_message[4096];
+size_t g_stop_message_size = 0;
+
+void SetStopMessage(const std::string& text) {
+  g_stop_message_size = std::min(text.size(), sizeof g_stop_message);
+  std::memcpy(g_stop_message, text.data(), g_stop_message_size);
+}
+
+extern "C" void OnInterrupt(int) {
+  // Only async-signal-safe calls here.
+  if (g_interrupts.fetch_add(1) == 0) {
+    static const char kFirst[] =
+        "\nkpam2: interrupted: taking no new trials, finishing those in flight (interrupt again to stop at once)\n";
+    (void)!::write(STDERR_FILENO, kFirst, sizeof kFirst - 1);
+    return;
+  }
+  (void)!::write(STDERR_FILENO, g_stop_message, g_stop_message_size);
+  ::_exit(130);
+}
+
+// Installs OnInterrupt for SIGINT and SIGTERM while it lives.
+class InterruptHandlers {
+ public:
+  InterruptHandlers() {
+    struct sigaction sa {};
+    sa.sa_handler = OnInterrupt;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~InterruptHandlers() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+// `s` quoted for a POSIX shell when it needs it.
+std::string Quote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-./=:,+@%") ==
+                        std::string::npos) {
+    return s;
+  }
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 }  // namespace
 
 int RunValidate(const std::string& scenario_path) {
@@ -25,14 +91,48 @@ int RunValidate(const std::string& scenario_path) {
 int RunRun(const RunOptions& o) {
   // Everything about the input is checked before anything is written.
   const experiment::Scenario s = experiment::LoadScenario(o.scenario, ObjectsDir());
-  std::string out = o.out_dir.empty() ? "results/" + s.name : o.out_dir;
   experiment::RunOptions ro;
+  if (!o.shard.empty()) ro.shard = experiment::ParseShard(o.shard);
+  std::string out = o.out_dir;
+  if (out.empty()) out = "results/" + s.name + (ro.shard.whole() ? "" : "/shard_" + std::to_string(ro.shard.index));
   ro.out_dir = out;
   ro.progress = !o.quiet;
   ro.threads = o.threads;
-  const auto records = experiment::RunScenario(s, ro);
-  std::printf("%s", experiment::FormatTableMarkdown(records).c_str());
+  ro.existing = o.resume      ? experiment::ExistingResults::kResume
+                : o.overwrite ? experiment::ExistingResults::kOverwrite
+                              : experiment::ExistingResults::kRefuse;
+  ro.stop = &g_interrupts;
+
+  std::string resume = Quote(o.program) + " run " + Quote(o.scenario) + " --out " + Quote(out);
+  if (o.threads != 1) resume += " -j " + std::to_string(o.threads);
+  if (!ro.shard.whole()) resume += " --shard " + ro.shard.ToString();
+  if (o.quiet) resume += " --quiet";
+  resume += " --resume";
+  const std::string trials = out + "/trials.jsonl";
+  SetStopMessage("\nkpam2: stopped at once; the finished trials are in " + trials + ". Resume with:\n  " + resume +
+                 "\n");
+  const InterruptHandlers handlers;
+  const auto result = experiment::RunScenario(s, ro);
+  if (result.interrupted) {
+    std::fprintf(stderr, "kpam2: interrupted: %zu of %d trials are in %s. Resume with:\n  %s\n", result.records.size(),
+                 result.total, trials.c_str(), resume.c_str());
+    return 130;
+  }
+  std::printf("%s", experiment::FormatTableMarkdown(result.records).c_str());
   std::printf("\nresults: %s/ (trials.jsonl, table.md, table.csv, table.tex, renders/)\n", out.c_str());
+  return 0;
+}
+
+int RunMerge(const MergeOptions& o) {
+  experiment::MergeOptions mo;
+  mo.dirs = o.dirs;
+  mo.out_dir = o.out_dir;
+  mo.allow_partial = o.allow_partial;
+  mo.overwrite = o.overwrite;
+  const auto result = experiment::MergeResultDirs(mo);
+  std::printf("%s", experiment::FormatTableMarkdown(result.records).c_str());
+  std::printf("\nmerged %zu of %d trials from %zu directories into %s/\n", result.records.size(), result.expected,
+              o.dirs.size(), o.out_dir.c_str());
   return 0;
 }
 

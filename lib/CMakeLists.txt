@@ -44,6 +44,9 @@ add_library(kpam2_experiment STATIC
   experiment/draws.cc
   experiment/peg_hole_task.cc
   experiment/runner.cc
+  experiment/sweep.cc
+  experiment/progress.cc
+  experiment/merge.cc
 )
 target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz)

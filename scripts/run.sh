@@ -13,4 +13,6 @@ fi
 scenario="${1:-scenarios/smoke/peg_hole_short.json}"
 [ $# -gt 0 ] && shift
 name=$(basename "$scenario" .json)
+# A re-run replaces the previous results, unless the caller asks to resume them.
+case " $* " in *" --resume "*) ;; *) set -- "$@" --overwrite ;; esac
 exec build/kpam2 run "$scenario" --out "results/$name" "$@"

@@ -1,12 +1,13 @@
 #include "experiment/runner.h"
 
-#include <chrono>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <map>
-#include <optional>
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 
@@ -15,6 +16,8 @@
 #include "common/error.h"
 #include "experiment/draws.h"
 #include "experiment/peg_hole_task.h"
+#include "experiment/progress.h"
+#include "experiment/sweep.h"
 #include "experiment/tables.h"
 #include "objects/peg_params_json.h"
 #include "objects/user_mesh.h"
@@ -145,12 +148,18 @@ std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scen
   throw InputError(scenario.source, "/methods", "unknown method '" + method + "'");
 }
 
-std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
+RunResult RunScenario(const Scenario& s, const RunOptions& o) {
+  const std::vector<Job> jobs = ShardJobs(ListJobs(s.methods), o.shard);
   fs::create_directories(o.out_dir);
-  {
-    std::ofstream f(o.out_dir + "/scenario.resolved.json");
-    f << ResolvedScenarioJson(s);
-  }
+  const DirectoryLock lock(o.out_dir);
+  PreviousResults prev = PrepareOutputDir(s, o.shard, jobs, o.out_dir, o.existing);
+  const std::string trials_path = o.out_dir + "/trials.jsonl";
+  std::vector<const Job*> pending;
+  for (const Job& j : jobs)
+    if (!prev.trial_lines.count(j.id())) pending.push_back(&j);
+  int already_failed = 0;
+  for (const auto& [id, line] : prev.trial_lines) already_failed += !FromJsonLine(line, trials_path, 0).success;
+
   const std::string objects_out = o.out_dir + "/objects";
   fs::create_directories(objects_out);
   std::vector<InstancePair> instances;
@@ -159,80 +168,88 @@ std::vector<TrialRecord> RunScenario(const Scenario& s, const RunOptions& o) {
   const std::string render_dir = o.out_dir + "/renders";
   fs::create_directories(render_dir);
 
-  // The trial list, in output order: method by method, trial index ascending.
-  struct Job {
-    const MethodSpec* method;
-    int index;
-  };
-  std::vector<Job> jobs;
-  for (const MethodSpec& m : s.methods)
-    for (int i = 0; i < m.trials; ++i) jobs.push_back({&m, i});
-  struct Result {
-    TrialRecord record;
-    double wall_s = 0, physics_s = 0;
-    bool ready = false;
-  };
-  std::vector<Result> results(jobs.size());
-
-  std::ofstream trials(o.out_dir + "/trials.jsonl", std::ios::trunc);
-  std::ofstream timing(o.out_dir + "/timing.jsonl", std::ios::trunc);
-  std::mutex mutex;  // guards results[].ready, the files, the counters and stderr
-  size_t next_to_write = 0;
-  int done = 0, failures = 0;
+  AppendOnlyFile trials(trials_path);
+  AppendOnlyFile timing(o.out_dir + "/timing.jsonl");
+  SweepProgress progress(static_cast<int>(jobs.size()), static_cast<int>(prev.trial_lines.size()), already_failed,
+                         {o.progress, ::isatty(STDERR_FILENO) == 1, 10.0});
+  std::mutex mutex;  // guards the files, the line maps, `error` and `running`
+  std::condition_variable finished;
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
   std::atomic<size_t> next_job{0};
-  const auto run_start = std::chrono::steady_clock::now();
+  const auto stopping = [&]() { return failed.load() || (o.stop != nullptr && o.stop->load() > 0); };
 
   auto worker = [&]() {
-    for (size_t k = next_job++; k < jobs.size(); k = next_job++) {
-      const Job& job = jobs[k];
-      Result res;
-      TrialRenderer renderer(render_dir);
-      FrameHook hook;
-      const TrialDraws d = DrawTrial(s, job.index);
-      if (job.index < s.renders) {
-        Isometry3 X_WH = Isometry3::Identity();
-        X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-        hook = renderer.Hook(job.method->name + "_" + std::to_string(job.index), X_WH);
+    try {
+      while (!stopping()) {
+        const size_t k = next_job++;
+        if (k >= pending.size()) break;
+        const Job& job = *pending[k];
+        TrialRenderer renderer(render_dir);
+        FrameHook hook;
+        const TrialDraws d = DrawTrial(s, job.index);
+        if (job.index < s.renders) {
+          Isometry3 X_WH = Isometry3::Identity();
+          X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
+          hook = renderer.Hook(job.method + "_" + std::to_string(job.index), X_WH);
+        }
+        double physics_s = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        const TrialRecord record = RunOneTrial(s, instances[d.instance], robot, job.method, d, hook, &physics_s);
+        const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const std::string line = ToJsonLine(record);
+        char time_line[240];
+        std::snprintf(time_line, sizeof time_line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": %.4f}",
+                      record.id.c_str(), wall_s, physics_s);
+        std::lock_guard<std::mutex> guard(mutex);
+        trials.Append(line + "\n", true);  // whole line, on disk before the trial counts as done
+        timing.Append(std::string(time_line) + "\n", false);
+        prev.trial_lines[record.id] = line;
+        prev.timing_lines[record.id] = time_line;
+        progress.TrialDone(record);
       }
-      const auto t0 = std::chrono::steady_clock::now();
-      res.record = RunOneTrial(s, instances[d.instance], robot, job.method->name, d, hook, &res.physics_s);
-      res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::lock_guard<std::mutex> lock(mutex);
-      results[k] = std::move(res);
-      results[k].ready = true;
-      ++done;
-      failures += !results[k].record.success;
-      // Write the finished prefix, so the files are always in trial order and whole.
-      for (; next_to_write < results.size() && results[next_to_write].ready; ++next_to_write) {
-        const Result& w = results[next_to_write];
-        trials << ToJsonLine(w.record) << "\n";
-        char line[200];
-        std::snprintf(line, sizeof line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": %.4f}\n",
-                      w.record.id.c_str(), w.wall_s, w.physics_s);
-        timing << line;
-      }
-      trials.flush();
-      timing.flush();
-      if (o.progress) {
-        const TrialRecord& r = results[k].record;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
-        std::fprintf(stderr, "[%d/%zu] %-16s %-22s %-8s %-22s  failures %d  elapsed %.0f s\n", done, jobs.size(),
-                     r.id.c_str(), r.instance.c_str(), r.success ? "success" : "failure",
-                     r.success ? "" : ToString(r.failure).c_str(), failures, elapsed);
-      }
+    } catch (...) {
+      std::lock_guard<std::mutex> guard(mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
     }
   };
-  const int threads = std::max(1, std::min<int>(o.threads, static_cast<int>(jobs.size())));
+
+  const int threads = std::max(1, std::min<int>(o.threads, static_cast<int>(pending.size())));
+  progress.Start(threads);
+  int running = threads;
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&]() {
+      worker();
+      std::lock_guard<std::mutex> guard(mutex);
+      --running;
+      finished.notify_all();
+    });
+  }
+  // This thread keeps the progress line moving until the workers are done.
+  {
+    std::unique_lock<std::mutex> guard(mutex);
+    while (running > 0) {
+      finished.wait_for(guard, std::chrono::milliseconds(250));
+      guard.unlock();
+      progress.Refresh();
+      guard.lock();
+    }
+  }
   for (auto& t : pool) t.join();
 
-  std::vector<TrialRecord> records;
-  records.reserve(results.size());
-  for (auto& r : results) records.push_back(std::move(r.record));
-  WriteTables(records, o.out_dir);
-  return records;
+  RunResult result;
+  result.total = static_cast<int>(jobs.size());
+  result.resumed = static_cast<int>(jobs.size() - pending.size());
+  const std::vector<std::string> lines = WriteCanonicalResults(o.out_dir, jobs, prev.trial_lines, prev.timing_lines);
+  result.interrupted = lines.size() < jobs.size();
+  progress.Finish(result.interrupted);
+  if (error) std::rethrow_exception(error);
+  // The records as written, so that these tables equal those of a resumed or merged run.
+  result.records = ParseTrialLines(lines, trials_path);
+  if (!result.interrupted) WriteTables(result.records, o.out_dir);
+  return result;
 }
 
 }  // namespace kpam2::experiment

@@ -3,12 +3,14 @@
 // the results. The runner knows methods only by name through MakeAgent; it never branches on one.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "agent/agent.h"
 #include "experiment/scenario.h"
+#include "experiment/sweep.h"
 #include "experiment/trial_record.h"
 
 namespace kpam2::experiment {
@@ -18,14 +20,30 @@ std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scen
 
 struct RunOptions {
   std::string out_dir;        // created; holds trials.jsonl, timing.jsonl, tables, renders, objects
-  bool progress = true;       // a line per trial on stderr
+  bool progress = true;       // progress on stderr (a self-updating line on a terminal)
   int threads = 1;            // trials in parallel, one Bullet world each; results identical to 1
+  Shard shard;                // run only this slice of the job list (ShardJobs)
+  // When out_dir already holds trials.jsonl: refuse (InputError), resume or overwrite.
+  ExistingResults existing = ExistingResults::kRefuse;
+  // Set asynchronously (a signal handler): > 0 stops taking new trials; the trials in flight
+  // finish and are written. May be null.
+  const std::atomic<int>* stop = nullptr;
 };
 
-// Runs the scenario. Writes out_dir/scenario.resolved.json first, then appends each finished
-// trial to out_dir/trials.jsonl (whole lines, flushed), wall-clock times to timing.jsonl, and at
-// the end the tables (table.md/.csv/.tex) and renders (renders/*.png). Returns the records in
-// trial order (method by method).
-std::vector<TrialRecord> RunScenario(const Scenario& scenario, const RunOptions& options);
+struct RunResult {
+  std::vector<TrialRecord> records;  // the finished trials, in canonical order (as in trials.jsonl)
+  int total = 0;                     // trials of the scenario (of the shard)
+  int resumed = 0;                   // of them, found finished in out_dir before the run
+  bool interrupted = false;          // stopped (RunOptions::stop) before all trials were done
+};
+
+// Runs the scenario (or one shard of it) into out_dir; see sweep.h for the result directory's
+// checks and durability. Writes scenario.resolved.json first (kept as it is when resuming), then
+// appends each finished trial to trials.jsonl (one write() per line, fdatasync'd) and its
+// wall-clock times to timing.jsonl, in the order trials finish; at the end rewrites both in
+// canonical order. When every trial is done it writes the tables (table.md/.csv/.tex) from
+// trials.jsonl as written; renders (renders/*.png) are written by the trials that make them. An
+// interrupted run writes no tables. Throws InputError for a refused output directory.
+RunResult RunScenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace kpam2::experiment
