@@ -12,8 +12,17 @@ Matrix3 Upright() { return Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationM
 // The lead direction in N's xy plane, and the tilt that makes the peg's rim lead there: tilting by
 // θ about u = z × L leans the peg's axis towards L, which lowers the rim point on the L side.
 const Vector3 kLead = Vector3(1, 1, 0).normalized();
-Matrix3 Tilted(double theta) {
-  return Eigen::AngleAxisd(theta, Vector3::UnitZ().cross(kLead)).toRotationMatrix() * Upright();
+const Vector3 kTiltAxis = Vector3::UnitZ().cross(kLead);
+Matrix3 Tilted(double theta, double yaw = 0) {
+  return Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
+         Eigen::AngleAxisd(theta, kTiltAxis).toRotationMatrix() * Upright();
+}
+
+// Gains frame for the rotation about the lead contact: x along L, y along the tilt axis, z up.
+Matrix3 LeadFrame() {
+  Matrix3 R;
+  R << kLead, kTiltAxis, Vector3::UnitZ();
+  return R;
 }
 
 Vector6 Gains(double rot, double trans) {
@@ -32,6 +41,8 @@ const char* InsertionAgent::ToString(Phase phase) {
     case Phase::kSlide: return "slide";
     case Phase::kRotate: return "rotate";
     case Phase::kInsert: return "insert";
+    case Phase::kRetreat: return "retreat";
+    case Phase::kLift: return "lift";
     case Phase::kDone: return "done";
   }
   return "?";
@@ -41,12 +52,14 @@ void InsertionAgent::Enter(Phase phase, double t, const Isometry3& X_NK) {
   phase_ = phase;
   phase_start_s_ = t;
   X_NK_start_ = X_NK;
+  best_depth_m_ = -X_NK.translation().z();
   best_depth_time_s_ = t;
   stall_since_s_ = -1;
+  track_.clear();
 }
 
-AgentOutput InsertionAgent::Command(const Isometry3& X_NK_ref, const Vector6& V_ref, const Vector6& F_ff,
-                                    const Vector6& stiffness, const Vector6& damping) const {
+AgentOutput InsertionAgent::Command(const Isometry3& X_NK_ref, const Vector6& F_ff, const Vector6& stiffness,
+                                    const Vector6& damping, const Vector6& V_ref) const {
   AgentOutput out;
   out.command_N.type = KeypointCommand::Type::kImpedance;
   out.command_N.X_WK_ref = X_NK_ref;
@@ -60,138 +73,225 @@ AgentOutput InsertionAgent::Command(const Isometry3& X_NK_ref, const Vector6& V_
   return out;
 }
 
+Vector6 InsertionAgent::ContactWrench(const Isometry3& X_NK, const Vector6& F_K_K) const {
+  // Gravity (and bias) at K for the present orientation: the force is constant in N; the torque is
+  // c × f_K + b in K, with c × Δf identified from the upright and the tilted tare.
+  const Matrix3& R = X_NK.linear();
+  const Vector3 f_K = R.transpose() * f_rest_N_;
+  const Vector3 tau_K = tau_rest_K_ + com_K_.cross(f_K - f_rest_K_);
+  return Spatial(R * (Angular(F_K_K) - tau_K), R * Linear(F_K_K) - f_rest_N_);
+}
+
+void InsertionAgent::Admit(double dt) {
+  // Rotational admittance: the reference orientation turns with the (filtered) contact torque
+  // beyond a deadband, within max_dev of upright.
+  tau_filt_N_ += std::min(1.0, dt / p_.torque_filter_s) * (Angular(contact_N_) - tau_filt_N_);
+  Vector3 w;
+  for (int i = 0; i < 3; ++i) {
+    const double tau = tau_filt_N_[i];
+    const double excess = std::copysign(std::max(0.0, std::abs(tau) - p_.adm_deadband_Nm), tau);
+    w[i] = (i < 2 ? p_.adm_gain_tilt : p_.adm_gain_yaw) * excess;
+  }
+  if (w.norm() > 0) R_adm_ = Eigen::AngleAxisd(w.norm() * dt, w.normalized()).toRotationMatrix() * R_adm_;
+  const Eigen::AngleAxisd dev(R_adm_ * Upright().transpose());
+  if (dev.angle() > p_.adm_max_dev_rad) {
+    R_adm_ = Eigen::AngleAxisd(p_.adm_max_dev_rad, dev.axis()).toRotationMatrix() * Upright();
+  }
+}
+
+bool InsertionAgent::Stalled(double t, const Vector3& p, double window_s, double distance_m) {
+  track_.emplace_back(t, p);
+  while (track_.front().first < t - window_s) track_.pop_front();
+  return t - phase_start_s_ > window_s && (track_.back().second - track_.front().second).norm() < distance_m;
+}
+
 AgentOutput InsertionAgent::Step(const AgentInput& in) {
   const double t = in.time_s;
   const Isometry3& X_NK = in.keypoints_N.at(0).X_WK;
-  // Contact wrench on the peg, in N, with gravity and bias tared out (tared in N, where gravity
-  // is constant while the peg tilts).
-  const Vector6 F_N_raw = ReExpressWrench(X_NK.linear(), in.F_K_K);
+  const Vector3 p = X_NK.translation();
+  const double depth = -p.z();
   if (!started_) {
     started_ = true;
     Enter(Phase::kTare, t, X_NK);
     X_NK_ref_ = X_NK;
   }
   const double elapsed = t - phase_start_s_;
-  const Vector6 F_N = F_N_raw - F_tare_N_;
-  const Vector3 f = Linear(F_N);
+  contact_N_ = ContactWrench(X_NK, in.F_K_K);
+  const Vector3 f = Linear(contact_N_);
   const Vector6 stiff = Gains(p_.stiff_rot, p_.stiff_trans);
   const Vector6 damp = Gains(p_.damp_rot, p_.damp_trans);
   const Vector6 zero = Vector6::Zero();
+  if (depth > best_depth_m_ + p_.stall_progress_m) {
+    best_depth_m_ = depth;
+    best_depth_time_s_ = t;
+    stall_since_s_ = -1;
+  }
 
   switch (phase_) {
     case Phase::kTare: {
-      F_tare_N_ = (F_tare_N_ * tare_samples_ + F_N_raw) / (tare_samples_ + 1);
-      ++tare_samples_;
-      if (elapsed >= p_.tare_s) Enter(Phase::kTilt, t, X_NK);
-      return Command(X_NK_ref_, zero, zero, stiff, damp);
+      const double w = 1.0 / (++tare_samples_);
+      f_rest_N_ += w * (X_NK.linear() * Linear(in.F_K_K) - f_rest_N_);
+      tau_rest_K_ += w * (Angular(in.F_K_K) - tau_rest_K_);
+      f_rest_K_ = X_NK.linear().transpose() * f_rest_N_;
+      if (elapsed >= p_.tare_s) {
+        tare_samples_ = 0;
+        Enter(Phase::kTilt, t, X_NK);
+      }
+      return Command(X_NK_ref_, zero, stiff, damp);
     }
     case Phase::kTilt: {
+      // Tilt and back off; then, at rest, a second tare identifies how gravity's torque at K
+      // changes with the tilt.
       const double s = std::min(1.0, elapsed / p_.tilt_time_s);
       const Quaternion q0(X_NK_start_.linear()), q1(Tilted(p_.tilt_rad));
       X_NK_ref_.linear() = q0.slerp(s, q1).toRotationMatrix();
-      const Vector3 target(-p_.back_off_m * kLead.x(), -p_.back_off_m * kLead.y(), X_NK_start_.translation().z());
+      const Vector3 target = -p_.back_off_m * kLead + Vector3(0, 0, X_NK_start_.translation().z());
       X_NK_ref_.translation() = (1 - s) * X_NK_start_.translation() + s * target;
-      if (elapsed >= p_.tilt_time_s + 0.1) Enter(Phase::kDescend, t, X_NK);
-      return Command(X_NK_ref_, zero, zero, stiff, damp);
+      if (elapsed > p_.tilt_time_s + p_.settle_s) {
+        const double w = 1.0 / (++tare_samples_);
+        tau_tilt_K_ += w * (Angular(in.F_K_K) - tau_tilt_K_);
+      }
+      if (elapsed > p_.tilt_time_s + p_.settle_s + p_.tare_s) {
+        const Vector3 d = X_NK.linear().transpose() * f_rest_N_ - f_rest_K_;
+        if (d.squaredNorm() > 1e-6) com_K_ = d.cross(tau_tilt_K_ - tau_rest_K_) / d.squaredNorm();
+        Enter(Phase::kDescend, t, X_NK);
+      }
+      return Command(X_NK_ref_, zero, stiff, damp);
     }
     case Phase::kDescend: {
-      const double speed = X_NK.translation().z() > p_.slow_zone_m ? p_.approach_speed_mps : p_.contact_speed_mps;
-      X_NK_ref_.translation().z() = std::min(X_NK_ref_.translation().z(), X_NK.translation().z() + 0.002) -
-                                    speed * in.dt_s;
-      const Vector6 V = Spatial(Vector3::Zero(), Vector3(0, 0, -speed));
+      const double speed = p.z() > p_.slow_zone_m ? p_.approach_speed_mps : p_.contact_speed_mps;
+      X_NK_ref_.translation().z() = std::min(X_NK_ref_.translation().z(), p.z() + 0.002) - speed * in.dt_s;
       if (f.z() > p_.contact_force_N || f.norm() > 1.5 * p_.contact_force_N) {
+        if (probe_ == 0) contact_z_m_ = p.z();
         Enter(Phase::kSlide, t, X_NK);
-        slide_track_.clear();
-      } else if (-X_NK.translation().z() > p_.target_depth_m * 0.5) {
+      } else if (depth > p_.max_free_depth_m) {
         Enter(Phase::kInsert, t, X_NK);
-        anchor_N_ = X_NK.translation();
       }
-      return Command(X_NK_ref_, V, zero, stiff, damp);
+      return Command(X_NK_ref_, zero, stiff, damp, Spatial(Vector3::Zero(), Vector3(0, 0, -speed)));
     }
     case Phase::kSlide: {
       // Push the leading rim point towards the lead side with a lateral force and a regulated
       // down force, compliant in translation, so that it slides over the lip, drops into the
       // opening and slides along whatever wall it meets into the corner of the walls; it ends
       // where it stops moving.
-      X_NK_ref_.translation() = X_NK.translation();
-      slide_track_.emplace_back(t, X_NK.translation());
-      while (slide_track_.front().first < t - p_.stall_window_s) slide_track_.erase(slide_track_.begin());
-      const double moved = (slide_track_.back().second - slide_track_.front().second).head<2>().norm();
-      const bool stalled = elapsed > p_.stall_window_s + 0.15 && moved < p_.stall_distance_m;
+      X_NK_ref_.translation() = p;
       Vector6 K = Gains(p_.stiff_rot, 0), D = Gains(p_.damp_rot, p_.slide_damping);
-      K[2] = p_.yaw_stiffness;
+      K[2] = p_.slide_yaw_stiffness;
       D[5] = p_.force_axis_damping;
       const Vector6 F = Spatial(Vector3::Zero(), p_.lateral_push_N * kLead + Vector3(0, 0, -p_.press_force_N));
-      const double travelled = (X_NK.translation() - X_NK_start_.translation()).head<2>().norm();
-      if (stalled || travelled > p_.slide_max_m) {
-        Enter(Phase::kRotate, t, X_NK);
-        tilt_now_rad_ = p_.tilt_rad;
+      const bool stalled = Stalled(t, Vector3(p.x(), p.y(), 0), p_.stall_window_s, p_.stall_distance_m);
+      const double travelled = (p - X_NK_start_.translation()).head<2>().norm();
+      const bool ran_away = travelled > (probe_ == 0 ? p_.slide_max_m : p_.probe_slide_max_m);
+      if (stalled || ran_away) {
+        // The tilted peg is in (K dropped well below the first contact): straighten it.
+        // Otherwise probe again from the seat: lift off (clearing every contact), shift across
+        // the lead direction or turn about the hole axis, re-seat; at the end, straighten at the
+        // probe that went deepest.
+        if (probe_ == 0) X_N_seat_ = ran_away ? X_NK_start_ : X_NK;
+        const double drop = ran_away ? 0.0 : contact_z_m_ - p.z();
+        if (probe_ > 0 && drop > best_drop_m_) {
+          best_drop_m_ = drop;
+          best_probe_ = probe_ - 1;
+        }
+        const int probes = 1 + 4 * static_cast<int>(p_.probe_rounds);
+        if (drop < p_.entry_drop_m && probe_ < probes) {
+          Enter(Phase::kLift, t, X_NK);
+          X_NK_ref_ = X_NK;
+        } else if (drop < p_.entry_drop_m && probe_ == probes && best_probe_ != probes - 1) {
+          Enter(Phase::kLift, t, X_NK);  // back to the best probe
+          X_NK_ref_ = X_NK;
+        } else {
+          Enter(Phase::kRotate, t, X_NK);
+          tilt_now_rad_ = p_.tilt_rad;
+          R_adm_ = X_NK.linear();
+          tau_filt_N_ = Angular(contact_N_);
+        }
       }
-      return Command(X_NK_ref_, zero, F, K, D);
+      return Command(X_NK_ref_, F, K, D);
     }
     case Phase::kRotate: {
-      tilt_now_rad_ = std::max(0.0, tilt_now_rad_ - p_.rotate_rate_rad_s * in.dt_s);
-      X_NK_ref_.linear() = Tilted(tilt_now_rad_);
-      X_NK_ref_.translation() = X_NK.translation();
-      Vector6 K = Gains(p_.stiff_rot, 0), D = Gains(p_.damp_rot, p_.slide_damping);
-      K[2] = p_.yaw_stiffness;
+      // Straighten about the leading contact at a steady rate (lateral force compliant, pushed
+      // into the walls), the orientation also yielding to the contact torque (admittance), so
+      // the walls align the peg's yaw and tilt. Then insert.
+      const double step = std::min(p_.rotate_rate_rad_s * in.dt_s, tilt_now_rad_);
+      tilt_now_rad_ -= step;
+      R_adm_ = Eigen::AngleAxisd(-step, kTiltAxis).toRotationMatrix() * R_adm_;
+      Admit(in.dt_s);
+      X_NK_ref_.linear() = R_adm_;
+      X_NK_ref_.translation() = p;
+      Vector6 K = Gains(p_.adm_stiffness, 0), D = Gains(p_.damp_rot, p_.slide_damping);
       D[5] = p_.force_axis_damping;
-      const Vector6 F = Spatial(Vector3::Zero(), p_.lateral_push_N * kLead + Vector3(0, 0, -p_.press_force_N));
-      if (tilt_now_rad_ <= 0 && elapsed > p_.tilt_rad / p_.rotate_rate_rad_s + 0.2) {
+      const Vector6 F = Spatial(Vector3::Zero(), p_.rotate_lateral_N * kLead + Vector3(0, 0, -p_.rotate_press_N));
+      const bool entered = depth + X_NK_start_.translation().z() > p_.entry_depth_m;
+      if (entered || (tilt_now_rad_ <= 0 && elapsed > p_.tilt_rad / p_.rotate_rate_rad_s + p_.settle_s)) {
         Enter(Phase::kInsert, t, X_NK);
-        best_depth_m_ = -X_NK.translation().z();
-        anchor_N_ = X_NK.translation();
+        anchor_N_ = p;
       }
-      return Command(X_NK_ref_, zero, F, K, D);
+      return Command(X_NK_ref_, F, K, D);
     }
     case Phase::kInsert: {
-      const double depth = -X_NK.translation().z();
-      if (depth > best_depth_m_ + p_.stall_progress_m) {
-        best_depth_m_ = depth;
-        best_depth_time_s_ = t;
-        stall_since_s_ = -1;
-      } else if (t - best_depth_time_s_ > p_.stall_time_s && stall_since_s_ < 0) {
-        stall_since_s_ = t;
-      }
-      // Upright and aligned with the perceived hole; while stalled, sweep yaw slowly and circle the
-      // tilt a little, pushing more lightly, until the peg finds the way in.
-      Matrix3 R = Upright();
-      Vector6 K = Gains(p_.soft_rot, p_.anchor_trans), D = Gains(p_.damp_rot, p_.force_axis_damping);
-      K[2] = p_.yaw_stiffness;
+      // Regulated down force, laterally anchored, the orientation yielding to the contact torque;
+      // while the depth stalls, sweep the yaw and circle the tilt about the admitted orientation.
+      if (stall_since_s_ < 0 && t - best_depth_time_s_ > p_.stall_time_s) stall_since_s_ = t;
+      Admit(in.dt_s);
+      Matrix3 R = R_adm_;
+      Vector6 K = Gains(p_.adm_stiffness, p_.anchor_trans), D = Gains(p_.soft_damp_rot, p_.force_axis_damping);
       K[5] = 0;
       double push = p_.insert_force_N;
       if (stall_since_s_ >= 0) {
         const double ts = t - stall_since_s_;
         const double ph = 2 * M_PI * p_.wiggle_hz * ts;
-        R = Eigen::AngleAxisd(p_.wiggle_yaw_rad * std::sin(2 * M_PI * p_.wiggle_yaw_hz * ts), Vector3::UnitZ()).toRotationMatrix() *
+        const double yaw = std::min(1.0, ts / p_.wiggle_ramp_s) * p_.wiggle_yaw_rad *
+                           std::sin(2 * M_PI * p_.wiggle_yaw_hz * ts);
+        R = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
             Eigen::AngleAxisd(p_.wiggle_rad * std::sin(ph), Vector3::UnitX()).toRotationMatrix() *
             Eigen::AngleAxisd(p_.wiggle_rad * std::cos(ph), Vector3::UnitY()).toRotationMatrix() * R;
-        K[2] = p_.wiggle_yaw_stiffness;
         push = p_.wiggle_force_N;
       }
       X_NK_ref_.linear() = R;
-      if (elapsed < p_.release_time_s) {
-        // Off the walls with a light touch: nothing holds it laterally but damping.
-        anchor_N_ = X_NK.translation();
-        X_NK_ref_.translation() = X_NK.translation();
-        K[3] = K[4] = 0;
-        best_depth_time_s_ = t;
-        const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, 0, -p_.release_down_N) - p_.release_force_N * kLead);
-        return Command(X_NK_ref_, zero, F, K, D);
-      }
-      X_NK_ref_.translation() = Vector3(anchor_N_.x(), anchor_N_.y(), X_NK.translation().z());
-      const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, 0, -push));
-      const bool at_floor = stall_since_s_ >= 0 && t - stall_since_s_ > p_.floor_time_s && depth > 0.5 * p_.target_depth_m;
+      X_NK_ref_.translation() = Vector3(anchor_N_.x(), anchor_N_.y(), p.z());
+      const double lateral = depth < p_.lateral_depth_m ? p_.insert_lateral_N : 0.0;
+      const Vector6 F = Spatial(Vector3::Zero(), lateral * kLead + Vector3(0, 0, -push));
+      const bool at_floor = stall_since_s_ >= 0 && t - stall_since_s_ > p_.floor_time_s && depth > p_.floor_min_depth_m;
       if (depth >= p_.target_depth_m || at_floor) {
         Enter(Phase::kDone, t, X_NK);
         X_NK_ref_ = X_NK;
       }
-      return Command(X_NK_ref_, zero, F, K, D);
+      return Command(X_NK_ref_, F, K, D);
+    }
+    case Phase::kLift: {
+      // Probe k ≥ 1 of round r = (k + 3) / 4 shifts by ±r·probe_step across L, then turns by
+      // ±r·probe_yaw_step; probe 0 re-seats where the slide stopped.
+      const int probes = 1 + 4 * static_cast<int>(p_.probe_rounds);
+      const int k = probe_ < probes ? probe_ : best_probe_, r = (k + 3) / 4;
+      const double sign = (k % 2 == 1) ? 1.0 : -1.0;
+      const bool turn = k > 0 && ((k - 1) % 4) >= 2;
+      const double du = k > 0 && !turn ? sign * r * p_.probe_step_m : 0.0;
+      const double dyaw = turn ? sign * r * p_.probe_yaw_step_rad : 0.0;
+      const double s = std::min(1.0, elapsed / p_.lift_time_s);
+      const Vector3 up(0, 0, p_.lift_m);
+      const double back = k > 0 ? p_.probe_back_m : 0.0;
+      const Vector3 target = X_N_seat_.translation() + du * kTiltAxis - back * kLead + up;
+      const Vector3 lifted = X_NK_start_.translation() + up;
+      X_NK_ref_.translation() = s < 0.5 ? Vector3(X_NK_start_.translation() + 2 * s * up)
+                                        : Vector3(lifted + (2 * s - 1) * (target - lifted));
+      const Quaternion q0(X_NK_start_.linear());
+      const Quaternion q1(Eigen::AngleAxisd(dyaw, Vector3::UnitZ()).toRotationMatrix() * X_N_seat_.linear());
+      X_NK_ref_.linear() = q0.slerp(std::max(0.0, 2 * s - 1), q1).toRotationMatrix();
+      if (elapsed > p_.lift_time_s + p_.settle_s) {
+        ++probe_;
+        Enter(Phase::kDescend, t, X_NK);
+      }
+      return Command(X_NK_ref_, zero, stiff, damp);
+    }
+    case Phase::kRetreat: {
+      X_NK_ref_ = X_NK;
+      return Command(X_NK_ref_, zero, stiff, damp);
     }
     case Phase::kDone:
-      return Command(X_NK_ref_, zero, zero, Gains(p_.soft_rot, 500), damp);
+      return Command(X_NK_ref_, zero, Gains(p_.soft_rot, 500), damp);
   }
-  return Command(X_NK_ref_, zero, zero, stiff, damp);
+  return Command(X_NK_ref_, zero, stiff, damp);
 }
 
 }  // namespace kpam2
