@@ -5,4 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
 cd build
-ctest --output-on-failure -j"${KPAM2_JOBS:-2}" --timeout 600
+# The "slow" label (schema and bad-input sweeps through the CLI) runs in .ci/run; set
+# KPAM2_ALL_TESTS=1 to include it here.
+if [ "${KPAM2_ALL_TESTS:-0}" = 1 ]; then
+  ctest --output-on-failure -j"${KPAM2_JOBS:-2}" --timeout 900
+else
+  ctest --output-on-failure -j"${KPAM2_JOBS:-2}" --timeout 900 -LE slow
+fi

@@ -33,3 +33,10 @@ add_subdirectory(experiment)
 add_executable(experiment_test experiment/peg_hole_task_test.cc)
 target_link_libraries(experiment_test PRIVATE kpam2_experiment GTest::gtest_main)
 gtest_discover_tests(experiment_test DISCOVERY_TIMEOUT 60)
+add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME schema_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema/schema_test.py $<TARGET_FILE:kpam2>)
+add_test(NAME bad_input_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+# Tests that start the kpam2 binary hundreds of times: run by .ci/run (ctest -L slow), not by
+# scripts/test.sh, which keeps the quick-start test command short.
+set_tests_properties(schema_test bad_input_test PROPERTIES LABELS slow)

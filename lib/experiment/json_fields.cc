@@ -90,8 +90,30 @@ std::string PointerToken(const std::string& key) {
 std::string Child(const std::string& pointer, const std::string& key) { return pointer + "/" + PointerToken(key); }
 std::string Child(const std::string& pointer, size_t index) { return pointer + "/" + std::to_string(index); }
 
+namespace {
+// Appends the compact dump of `j` to `s`, stopping once `s` is longer than `limit`: a prefix of
+// j.dump(), without serialising (recursively) all of a large or deeply nested value.
+void AppendDumpPrefix(const Json& j, size_t limit, std::string* s) {
+  if (s->size() > limit) return;
+  if (j.is_array() || j.is_object()) {
+    *s += j.is_array() ? '[' : '{';
+    bool first = true;
+    for (auto it = j.begin(); it != j.end() && s->size() <= limit; ++it) {
+      if (!first) *s += ',';
+      first = false;
+      if (j.is_object()) *s += Json(it.key()).dump(-1, ' ', false, Json::error_handler_t::replace) + ":";
+      AppendDumpPrefix(*it, limit, s);
+    }
+    *s += j.is_array() ? ']' : '}';
+    return;
+  }
+  *s += j.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+}  // namespace
+
 std::string Excerpt(const Json& j) {
-  std::string s = j.dump(-1, ' ', false, Json::error_handler_t::replace);
+  std::string s;
+  AppendDumpPrefix(j, 40, &s);
   if (s.size() > 40) s = s.substr(0, 37) + "...";
   return s;
 }

@@ -144,6 +144,10 @@ void ReadFileField(FieldReader& r, const Json& j, const std::string& ptr, const 
   if (!r.Require(j, ptr, key, "a file path (relative to the scenario's directory)")) return;
   r.String(j, ptr, key, true, &value);
   if (value.empty()) return;
+  if (value.find('\0') != std::string::npos) {  // the file system would see only the part before it
+    r.Error(Child(ptr, key), "expected a file path without NUL characters, got " + internal::Excerpt(j.at(key)));
+    return;
+  }
   const std::string resolved = ResolvePath(base_dir, value);
   std::error_code ec;
   if (!fs::is_regular_file(resolved, ec)) {
@@ -216,6 +220,7 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
       if (!spec.name.empty() && (*out)[k].name == spec.name) {
         r.Error(j.contains("name") ? Child(ptr, "name") : ptr, "duplicate instance name \"" + spec.name + "\" (also " +
                                                                    Child("/instances", k) + "); expected unique names");
+        break;  // once per instance, not once per earlier copy (n copies would give n^2 / 2 errors)
       }
     }
     out->push_back(std::move(spec));
@@ -319,6 +324,7 @@ void ReadMethods(FieldReader& r, const Json& root, std::vector<MethodSpec>* out)
       if (!m.name.empty() && (*out)[k].name == m.name) {
         r.Error(Child(ptr, "name"),
                 "duplicate method \"" + m.name + "\" (also " + Child("/methods", k) + "); expected each method once");
+        break;
       }
     }
     out->push_back(m);
@@ -358,11 +364,13 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
 Json ParseFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the scenario file");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path, "", "cannot read the scenario file: it is a directory");
   std::stringstream text;
   text << in.rdbuf();
   try {
     return Json::parse(text.str());
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number beyond double (1e400)
     std::string what = e.what();
     const auto bracket = what.find("] ");
     if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) what = what.substr(bracket + 2);
@@ -409,6 +417,11 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   ReadSim(r, root, &s.sim);
   r.Integer(root, "", "renders", 0, kMaxRenders, &s.renders);
 
+  if (s.hole.chamfer_m >= s.hole.depth_m) {  // MakeHoleFor needs the entry chamfer in [0, depth)
+    r.Error("/hole/chamfer_mm", "expected less than the hole depth (" +
+                                    internal::FormatShortest(FromSi(s.hole.depth_m, Unit::kMm)) + " mm), got " +
+                                    internal::FormatShortest(FromSi(s.hole.chamfer_m, Unit::kMm)));
+  }
   if (s.success_depth_m > s.hole.depth_m) {
     r.Error("/success_depth_mm", "expected at most the hole depth (" +
                                      internal::FormatShortest(FromSi(s.hole.depth_m, Unit::kMm)) + " mm), got " +

@@ -13,8 +13,6 @@ namespace {
 using Eigen::Vector2d;
 
 const Eigen::Vector4d kHoleColour(0.50, 0.58, 0.68, 1.0);  // grey-blue
-// peg_end's z may deviate from O's z by this much (rad) for the section to count as its section.
-constexpr double kAxisToleranceRad = 1e-6;
 
 // The ring of wall boxes around `opening` over z ∈ [z0, z1] (see MakeHoleFor's contract).
 void AddWalls(const Polygon2& opening, double wall_m, double z0, double z1, std::vector<Geometry>* out) {
@@ -56,7 +54,7 @@ ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, 
   // sits at peg_end.
   Isometry3 X_OPegEnd = Isometry3::Identity();
   if (auto it = peg.keypoints.find("peg_end"); it != peg.keypoints.end()) X_OPegEnd = it->second;
-  if (!(X_OPegEnd.linear()(2, 2) >= std::cos(kAxisToleranceRad))) {
+  if (!(X_OPegEnd.linear()(2, 2) >= std::cos(kPegAxisToleranceRad))) {
     throw std::invalid_argument(who + "peg_end's z axis is not the axis of the peg's section");
   }
   const Isometry3 X_KO = X_OPegEnd.inverse();  // K = peg_end

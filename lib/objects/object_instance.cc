@@ -61,7 +61,7 @@ std::map<std::string, Isometry3> LoadKeypointFile(const std::string& path) {
   Json root;
   try {
     root = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number beyond double
     throw InputError(path, "", std::string("not valid JSON: ") + e.what());
   }
   InputErrors errors;

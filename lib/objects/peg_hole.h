@@ -46,6 +46,9 @@ constexpr double kMaxHandleSizeM = 0.080;                         // each handle
 constexpr double kMinHandleOverlapM = 0.002;  // the handle's footprint overlaps the peg's back face by this along x
 constexpr double kRoundDesignClearanceM = 0.0002;  // round sections: circumradius − apothem < this / 4
 constexpr double kNoHandleGraspInsetM = 0.010;     // handle kNone: the grasp centre, in from the back face
+// peg_end's z may deviate from O's z by this angle (rad): MakeHoleFor builds the opening from the
+// section in peg_end's frame, and LoadUserPeg rejects a keypoint file beyond it.
+constexpr double kPegAxisToleranceRad = 1e-6;
 
 // Handle shapes, in O (L = length_m, (hx, hy, hz) = handle_size_m, off = handle_offset_m); all
 // behind the peg, z ∈ [−L − hz, −L], centred on the line x = off, y = 0:

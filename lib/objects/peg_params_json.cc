@@ -1,7 +1,9 @@
 #include "objects/peg_params_json.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -22,8 +24,28 @@ std::string Join(const std::vector<std::string>& v) {
   return s;
 }
 
+// Appends the compact dump of `j` to `s`, stopping once `s` is longer than `limit`: a prefix of
+// j.dump(), without serialising (recursively) all of a large or deeply nested value.
+void AppendDumpPrefix(const Json& j, size_t limit, std::string* s) {
+  if (s->size() > limit) return;
+  if (j.is_array() || j.is_object()) {
+    *s += j.is_array() ? '[' : '{';
+    bool first = true;
+    for (auto it = j.begin(); it != j.end() && s->size() <= limit; ++it) {
+      if (!first) *s += ',';
+      first = false;
+      if (j.is_object()) *s += Json(it.key()).dump() + ":";
+      AppendDumpPrefix(*it, limit, s);
+    }
+    *s += j.is_array() ? ']' : '}';
+    return;
+  }
+  *s += j.dump();
+}
+
 std::string Excerpt(const Json& j) {
-  std::string s = j.dump();
+  std::string s;
+  AppendDumpPrefix(j, 40, &s);
   if (s.size() > 40) s = s.substr(0, 37) + "...";
   const char* type = j.is_boolean() ? "a boolean " : j.is_number() ? "the number " : j.is_string() ? "the string "
                      : j.is_array() ? "the array " : j.is_object() ? "the object " : "";
@@ -104,7 +126,11 @@ PegParams PegParamsFromJson(const Json& j, const std::string& file, const std::s
   r.Number("density_kg_m3", "a positive number (kg/m³)", &p.density_kg_m3, false);
   if (j.contains("sides")) {
     const Json& v = j.at("sides");
-    if (!v.is_number_integer()) {
+    // A value beyond int would wrap in get<int>() (2^32 + 6 would read as 6).
+    const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= std::uint64_t{INT_MAX}
+                                             : v.is_number_integer() && v.get<std::int64_t>() >= INT_MIN &&
+                                                   v.get<std::int64_t>() <= INT_MAX;
+    if (!v.is_number_integer() || !fits) {
       r.Error("sides", "expected an integer number of sides (3 to 8), got " + Excerpt(v));
     } else if (p.section != Section::kPolygon) {
       r.Error("sides", "applies only to section \"polygon\" (round sections get their facet count from the generator)");
@@ -161,7 +187,7 @@ PegParams LoadCatalogPeg(const std::string& objects_dir, const std::string& name
   Json root;
   try {
     root = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number beyond double
     throw InputError(file, "", std::string("not valid JSON: ") + e.what());
   }
   if (!root.is_object()) throw InputError(file, "", "expected an object {\"name\", \"params\", \"notes\"}, got " + Excerpt(root));

@@ -129,7 +129,8 @@ ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keyp
 
   std::map<std::string, Isometry3> keypoints = LoadKeypointFile(keypoints_path);
   if (!keypoints.count("peg_end")) throw InputError(keypoints_path, "/keypoints/peg_end", "missing; a peg needs its peg_end keypoint");
-  if (!(keypoints.at("peg_end").linear()(2, 2) > 1 - 1e-9)) {
+  // The hole generator's tolerance: a tilt it would refuse must be refused here, as bad input.
+  if (!(keypoints.at("peg_end").linear()(2, 2) >= std::cos(kPegAxisToleranceRad))) {
     throw InputError(keypoints_path, "/keypoints/peg_end/quaternion_wxyz",
                      "peg_end's z axis must be the mesh's z axis (the peg axis, out of the tip)");
   }

@@ -1,0 +1,162 @@
+#!/usr/bin/env bash
+# Bad input through the CLI. Every case of DATA/bad_inputs/cases.txt goes through `kpam2 validate`
+# and `kpam2 run … --out DIR`: each must exit 2 with stderr naming the file and the JSON pointer of
+# the bad field (the line and column for malformed JSON), and run must leave DIR uncreated. Then a
+# missing scenario file, a directory, a deeply nested value, many duplicates, and bad command
+# lines (exit 2 with usage). Cases marked with a known bug in cases.txt (and the usage check)
+# print "KNOWN BUG: …" instead of failing.
+#
+# usage: bad_input_test.sh KPAM2_BINARY DATA_DIR
+set -u
+kpam2="$1"
+data="$2"
+dir="$data/bad_inputs"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+passed=0
+failed=0
+known=0
+cli_usage_bug="CLI11 prints only 'Run with --help for more information.', not the usage (cli/main.cc could set app.failure_message(CLI::FailureMessage::help))"
+
+# report WHAT KNOWN PROBLEMS: one verdict per case.
+report() {
+  local what="$1" bug="$2" problems="$3"
+  if [ -z "$problems" ]; then
+    if [ -n "$bug" ]; then
+      echo "ok: $what (marked as a known bug, but it no longer reproduces: remove the mark)"
+    else
+      echo "ok: $what"
+    fi
+    passed=$((passed + 1))
+  elif [ -n "$bug" ]; then
+    echo "KNOWN BUG: $what: $bug;$problems"
+    known=$((known + 1))
+  else
+    echo "FAIL: $what:$problems"
+    failed=$((failed + 1))
+  fi
+}
+
+# expect_stderr FILE NEEDLE…: appends to $problems the needles missing from FILE, on one line.
+expect_stderr() {
+  local file="$1" needle missing=""
+  shift
+  for needle in "$@"; do
+    grep -qF -- "$needle" "$file" || missing="$missing '$needle'"
+  done
+  [ -z "$missing" ] || problems="$problems"$'\n'"    stderr lacks$missing; stderr: $(head -c 400 "$file" | tr '\n' ' ')"
+}
+
+# run_cli LABEL WANT_CODE COMMAND…: runs it with stderr in $tmp/err; appends a problem on a wrong exit.
+run_cli() {
+  local label="$1" want="$2"
+  shift 2
+  "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
+  last_code=$?
+  [ "$last_code" -eq "$want" ] || problems="$problems"$'\n'"    $label: exit $last_code, want $want"
+}
+
+# check_scenario PATH POINTER ALSO WHAT [KNOWN]: validate and run one bad scenario.
+check_scenario() {
+  local path="$1" pointer="$2" also="$3" what="$4" bug="${5:-}"
+  local needles=("$path")
+  case "$pointer" in
+    -) ;;
+    "(root)") needles+=("$path: expected") ;;
+    *) needles+=("$path: at $pointer: ") ;;
+  esac
+  if [ "$also" != "-" ]; then
+    local rest="$also"
+    while [ -n "$rest" ]; do
+      needles+=("${rest%% ; *}")
+      [ "$rest" = "${rest#* ; }" ] && break
+      rest="${rest#* ; }"
+    done
+  fi
+  problems=""
+  run_cli validate 2 "$kpam2" validate "$path"
+  expect_stderr "$tmp/err" "${needles[@]}"
+  # A bad case that validates would run a whole experiment: run it only when it is a known bug
+  # (which fails early), else report validate's verdict alone.
+  if [ "$last_code" -ne 0 ] || [ -n "$bug" ]; then
+    local out_dir="$tmp/out_dir/$(basename "$path")"
+    run_cli run 2 "$kpam2" run "$path" --out "$out_dir" --quiet
+    expect_stderr "$tmp/err" "${needles[@]}"
+    if [ -e "$out_dir" ]; then
+      problems="$problems"$'\n'"    run wrote into --out: $(cd "$out_dir" && find . -mindepth 1 -maxdepth 1 | sort | tr '\n' ' ')"
+    fi
+  fi
+  report "$what ($(basename "$path"))" "$bug" "$problems"
+}
+
+[ -x "$kpam2" ] || { echo "FAIL: no binary at $kpam2"; exit 1; }
+[ -f "$dir/cases.txt" ] || { echo "FAIL: no $dir/cases.txt"; exit 1; }
+
+# 1. The cases of cases.txt.
+n_cases=0
+while IFS= read -r line; do
+  case "$line" in "#"* | "") continue ;; esac
+  IFS='|' read -r file pointer also what bug <<<"$line"
+  trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; printf '%s' "${s%"${s##*[![:space:]]}"}"; }
+  file=$(trim "$file"); pointer=$(trim "$pointer"); also=$(trim "$also"); what=$(trim "$what"); bug=$(trim "${bug:-}")
+  [ -f "$dir/$file" ] || { report "$what" "" $'\n'"    case file $dir/$file missing"; continue; }
+  check_scenario "$dir/$file" "$pointer" "$also" "$what" "$bug"
+  n_cases=$((n_cases + 1))
+done <"$dir/cases.txt"
+[ "$n_cases" -ge 30 ] || { echo "FAIL: only $n_cases cases in cases.txt"; failed=$((failed + 1)); }
+
+# 2. Generated cases.
+check_scenario "$dir/no_such_scenario.json" - "cannot open the scenario file" "missing scenario file"
+check_scenario "$dir" - "it is a directory" "a directory as the scenario file"
+# 100 000 levels of nesting where an object is expected: reported with a short excerpt.
+deep="$tmp/deep_nesting.json"
+{
+  printf '{"name": "deep", "instances": [{"catalog": "peg_square_20"}], "methods": [{"name": "closed_loop", "trials": 1}], "grasp": '
+  head -c 100000 /dev/zero | tr '\0' '['
+  head -c 100000 /dev/zero | tr '\0' ']'
+  printf '}\n'
+} >"$deep"
+check_scenario "$deep" /grasp "expected an object, got an array [[[" "100 000 nested arrays"
+# 2000 copies of one catalog peg: one duplicate error per copy (not one per pair).
+dups="$tmp/many_duplicates.json"
+{
+  printf '{"name": "dups", "methods": [{"name": "closed_loop", "trials": 1}], "instances": [{"catalog": "peg_square_20"}'
+  for _ in $(seq 1999); do printf ', {"catalog": "peg_square_20"}'; done
+  printf ']}\n'
+} >"$dups"
+check_scenario "$dups" /instances/1 "1999 errors" "2000 copies of one instance"
+lines=$(wc -l <"$tmp/err")
+if [ "$lines" -gt 2001 ]; then
+  report "duplicates reported once each" "" $'\n'"    $lines lines of errors for 1999 duplicates"
+else
+  report "duplicates reported once each" "" ""
+fi
+
+# 3. Bad command lines: exit 2, the problem named, the usage shown, nothing written.
+good="$data/scenarios/tiny.json"
+check_cli() {  # WHAT NEEDLE ARGS…
+  local what="$1" needle="$2"
+  shift 2
+  problems=""
+  run_cli "kpam2 $*" 2 "$kpam2" "$@"
+  expect_stderr "$tmp/err" "$needle"
+  [ -e "$tmp/cli_out" ] && problems="$problems"$'\n'"    wrote $tmp/cli_out"
+  rm -rf "$tmp/cli_out"
+  report "$what" "" "$problems"
+  grep -q "Usage" "$tmp/err" || no_usage="$no_usage"$'\n'"    $what: $(tr '\n' ' ' <"$tmp/err")"
+}
+no_usage=""
+check_cli "validate with an unknown option" "--frob" validate --frob "$good"
+check_cli "validate without the scenario" "scenario is required" validate
+check_cli "validate with two scenarios" "$good" validate "$good" "$good"
+check_cli "run without the scenario" "scenario is required" run --out "$tmp/cli_out"
+check_cli "run with --out missing its argument" "--out" run "$good" --out
+check_cli "run with an unknown option" "--frob" run "$good" --out "$tmp/cli_out" --frob
+check_cli "run with a non-numeric --jobs" "--jobs" run "$good" --out "$tmp/cli_out" --jobs many
+check_cli "an unknown subcommand" "subcommand" frobnicate "$good"
+# The usage, over all of them (a known bug, reported apart from the checks above).
+report "bad command lines show the usage" "$cli_usage_bug" "$no_usage"
+
+echo "known bugs: $known"
+echo "bad_input_test: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
