@@ -99,6 +99,58 @@ void InsertionAgent::Admit(double dt) {
   }
 }
 
+void InsertionAgent::AfterSlide(double t, const Isometry3& X_NK, bool ran_away) {
+  // The first slide found the seat (the lead rim point in the walls); re-seat there after a
+  // lift, since a slide leaves stale contacts on the lip that hold the peg up. A seat where K
+  // dropped entry_drop below the first contact has the tilted peg in: straighten it (after one
+  // more clean re-seat if it slid there from elsewhere). Otherwise probe: round r shifts by
+  // ±r·probe_step across L, then turns by ±r·probe_yaw_step about the hole axis, landing
+  // probe_back behind the seat; when all fail, go back to the probe that went deepest.
+  const int probes = 4 * static_cast<int>(p_.probe_rounds);
+  const double drop = ran_away ? -1.0 : contact_z_m_ - X_NK.translation().z();
+  if (probe_ >= 0 && drop > best_drop_m_) {
+    best_drop_m_ = drop;
+    X_N_best_ = X_NK;
+  }
+  X_NK_ref_ = X_NK;
+  X_N_lift_ = X_NK;
+  const bool clean = last_lift_clean_;
+  last_lift_clean_ = false;
+  if (probe_ < 0) {
+    X_N_seat_ = ran_away ? X_NK_start_ : X_NK;
+    X_N_lift_ = X_N_seat_;
+    last_lift_clean_ = true;
+  } else if (drop >= p_.entry_drop_m || probe_ >= probes) {
+    if (drop < p_.entry_drop_m) X_N_lift_ = X_N_best_;
+    if (clean && drop >= p_.entry_drop_m) {
+      Enter(Phase::kRotate, t, X_NK);
+      tilt_now_rad_ = p_.tilt_rad;
+      R_adm_ = X_NK.linear();
+      tau_filt_N_ = Angular(contact_N_);
+      return;
+    }
+    if (probe_ >= probes + 1) {  // the deepest probe, re-seated: straighten there anyway
+      Enter(Phase::kRotate, t, X_NK);
+      tilt_now_rad_ = p_.tilt_rad;
+      R_adm_ = X_NK.linear();
+      tau_filt_N_ = Angular(contact_N_);
+      return;
+    }
+    if (drop < p_.entry_drop_m) probe_ = probes;
+    last_lift_clean_ = true;
+  } else {
+    const int k = probe_, r = k / 4 + 1;
+    const double sign = k % 2 == 0 ? 1.0 : -1.0;
+    const bool turn = k % 4 >= 2;
+    const double du = turn ? 0.0 : sign * r * p_.probe_step_m;
+    const double dyaw = turn ? sign * r * p_.probe_yaw_step_rad : 0.0;
+    X_N_lift_.linear() = Eigen::AngleAxisd(dyaw, Vector3::UnitZ()).toRotationMatrix() * X_N_seat_.linear();
+    X_N_lift_.translation() = X_N_seat_.translation() + du * kTiltAxis - p_.probe_back_m * kLead;
+  }
+  ++probe_;
+  Enter(Phase::kLift, t, X_NK);
+}
+
 bool InsertionAgent::Stalled(double t, const Vector3& p, double window_s, double distance_m) {
   track_.emplace_back(t, p);
   while (track_.front().first < t - window_s) track_.pop_front();
@@ -162,7 +214,7 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       const double speed = p.z() > p_.slow_zone_m ? p_.approach_speed_mps : p_.contact_speed_mps;
       X_NK_ref_.translation().z() = std::min(X_NK_ref_.translation().z(), p.z() + 0.002) - speed * in.dt_s;
       if (f.z() > p_.contact_force_N || f.norm() > 1.5 * p_.contact_force_N) {
-        if (probe_ == 0) contact_z_m_ = p.z();
+        if (probe_ < 0) contact_z_m_ = p.z();
         Enter(Phase::kSlide, t, X_NK);
       } else if (depth > p_.max_free_depth_m) {
         Enter(Phase::kInsert, t, X_NK);
@@ -181,32 +233,8 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       const Vector6 F = Spatial(Vector3::Zero(), p_.lateral_push_N * kLead + Vector3(0, 0, -p_.press_force_N));
       const bool stalled = Stalled(t, Vector3(p.x(), p.y(), 0), p_.stall_window_s, p_.stall_distance_m);
       const double travelled = (p - X_NK_start_.translation()).head<2>().norm();
-      const bool ran_away = travelled > (probe_ == 0 ? p_.slide_max_m : p_.probe_slide_max_m);
-      if (stalled || ran_away) {
-        // The tilted peg is in (K dropped well below the first contact): straighten it.
-        // Otherwise probe again from the seat: lift off (clearing every contact), shift across
-        // the lead direction or turn about the hole axis, re-seat; at the end, straighten at the
-        // probe that went deepest.
-        if (probe_ == 0) X_N_seat_ = ran_away ? X_NK_start_ : X_NK;
-        const double drop = ran_away ? 0.0 : contact_z_m_ - p.z();
-        if (probe_ > 0 && drop > best_drop_m_) {
-          best_drop_m_ = drop;
-          best_probe_ = probe_ - 1;
-        }
-        const int probes = 1 + 4 * static_cast<int>(p_.probe_rounds);
-        if (drop < p_.entry_drop_m && probe_ < probes) {
-          Enter(Phase::kLift, t, X_NK);
-          X_NK_ref_ = X_NK;
-        } else if (drop < p_.entry_drop_m && probe_ == probes && best_probe_ != probes - 1) {
-          Enter(Phase::kLift, t, X_NK);  // back to the best probe
-          X_NK_ref_ = X_NK;
-        } else {
-          Enter(Phase::kRotate, t, X_NK);
-          tilt_now_rad_ = p_.tilt_rad;
-          R_adm_ = X_NK.linear();
-          tau_filt_N_ = Angular(contact_N_);
-        }
-      }
+      const bool ran_away = travelled > (probe_ < 0 ? p_.slide_max_m : p_.probe_slide_max_m);
+      if (stalled || ran_away) AfterSlide(t, X_NK, ran_away);
       return Command(X_NK_ref_, F, K, D);
     }
     case Phase::kRotate: {
@@ -237,6 +265,7 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       Matrix3 R = R_adm_;
       Vector6 K = Gains(p_.adm_stiffness, p_.anchor_trans), D = Gains(p_.soft_damp_rot, p_.force_axis_damping);
       K[5] = 0;
+      D[5] = p_.insert_damping;
       double push = p_.insert_force_N;
       if (stall_since_s_ >= 0) {
         const double ts = t - stall_since_s_;
@@ -260,28 +289,15 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       return Command(X_NK_ref_, F, K, D);
     }
     case Phase::kLift: {
-      // Probe k ≥ 1 of round r = (k + 3) / 4 shifts by ±r·probe_step across L, then turns by
-      // ±r·probe_yaw_step; probe 0 re-seats where the slide stopped.
-      const int probes = 1 + 4 * static_cast<int>(p_.probe_rounds);
-      const int k = probe_ < probes ? probe_ : best_probe_, r = (k + 3) / 4;
-      const double sign = (k % 2 == 1) ? 1.0 : -1.0;
-      const bool turn = k > 0 && ((k - 1) % 4) >= 2;
-      const double du = k > 0 && !turn ? sign * r * p_.probe_step_m : 0.0;
-      const double dyaw = turn ? sign * r * p_.probe_yaw_step_rad : 0.0;
+      // Lift off (clearing every contact), move to the next seat pose, then descend again.
       const double s = std::min(1.0, elapsed / p_.lift_time_s);
       const Vector3 up(0, 0, p_.lift_m);
-      const double back = k > 0 ? p_.probe_back_m : 0.0;
-      const Vector3 target = X_N_seat_.translation() + du * kTiltAxis - back * kLead + up;
-      const Vector3 lifted = X_NK_start_.translation() + up;
+      const Vector3 lifted = X_NK_start_.translation() + up, target = X_N_lift_.translation() + up;
       X_NK_ref_.translation() = s < 0.5 ? Vector3(X_NK_start_.translation() + 2 * s * up)
                                         : Vector3(lifted + (2 * s - 1) * (target - lifted));
-      const Quaternion q0(X_NK_start_.linear());
-      const Quaternion q1(Eigen::AngleAxisd(dyaw, Vector3::UnitZ()).toRotationMatrix() * X_N_seat_.linear());
+      const Quaternion q0(X_NK_start_.linear()), q1(X_N_lift_.linear());
       X_NK_ref_.linear() = q0.slerp(std::max(0.0, 2 * s - 1), q1).toRotationMatrix();
-      if (elapsed > p_.lift_time_s + p_.settle_s) {
-        ++probe_;
-        Enter(Phase::kDescend, t, X_NK);
-      }
+      if (elapsed > p_.lift_time_s + p_.settle_s) Enter(Phase::kDescend, t, X_NK);
       return Command(X_NK_ref_, zero, stiff, damp);
     }
     case Phase::kRetreat: {

@@ -56,6 +56,7 @@ struct InsertionAgentParams {
   double torque_filter_s = 0.02;        // low-pass time constant of the contact torque (s)
   double entry_depth_m = 0.002;         // K this far below where straightening began: entered (m)
   double insert_force_N = 8.0;          // down force while inserting (N)
+  double insert_damping = 400;          // along N z while inserting: push / this = free speed (N·s/m)
   double insert_lateral_N = 0.0;        // towards the lead side while shallow (N) …
   double lateral_depth_m = 0.004;       //     … shallower than this (m)
   double target_depth_m = 0.024;        // done when K is this far below the perceived top (m)
@@ -100,6 +101,7 @@ class InsertionAgent final : public Agent {
   // Records p; true when it moved less than distance_m over the last window_s of this phase.
   bool Stalled(double t, const Vector3& p, double window_s, double distance_m);
   void Admit(double dt);
+  void AfterSlide(double t, const Isometry3& X_NK, bool ran_away);
 
   InsertionAgentParams p_;
   Phase phase_ = Phase::kTare;
@@ -119,10 +121,12 @@ class InsertionAgent final : public Agent {
   double yaw_hold_rad_ = 0;
   Matrix3 R_adm_ = Matrix3::Identity();   // admitted orientation (rotational admittance)
   Vector3 tau_filt_N_ = Vector3::Zero();
-  int probe_ = 0;                         // probes done (0: the first slide)
+  int probe_ = -1;                        // probes done (-1: the first slide, 0: re-seated)
+  bool last_lift_clean_ = false;          // the last lift re-seated in place
   double contact_z_m_ = 0;                // K's height at the first contact
   double best_drop_m_ = -1;               // deepest drop below it over the probes …
-  int best_probe_ = 0;                    // … and that probe
+  Isometry3 X_N_best_ = Isometry3::Identity();  // … and where
+  Isometry3 X_N_lift_ = Isometry3::Identity();  // where the current lift goes
   Isometry3 X_N_seat_ = Isometry3::Identity();  // K where the first slide stopped
   Vector3 anchor_N_ = Vector3::Zero();
   std::deque<std::pair<double, Vector3>> track_;  // (time, K) in the current phase
