@@ -26,13 +26,16 @@ done < <(find scenarios tests/data fuzz -name '*.json' -type f -print0)
 echo "fuzz: $n seeds, ${seconds} s"
 
 status=0
+log=build-fuzz/fuzz.log
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   build-fuzz/scenario_fuzz "$corpus" "$seeds" -dict=fuzz/scenario.dict -max_total_time="$seconds" \
   -max_len=16384 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="$findings/" \
-  || status=$?
+  >"$log" 2>&1 || status=$?
 if [ "$status" -ne 0 ] || [ -n "$(ls -A "$findings")" ]; then
-  echo "fuzz: FINDING (exit $status); reproduce with: build-fuzz/scenario_fuzz $findings/<file>" >&2
+  tail -n 60 "$log" >&2
+  echo "fuzz: FINDING (exit $status), log in $log; reproduce with: build-fuzz/scenario_fuzz $findings/<file>" >&2
   ls -l "$findings" >&2
   exit 1
 fi
+grep -E "INITED|DONE|^stat::" "$log"
 echo "fuzz: no findings"

@@ -94,10 +94,10 @@ check_scenario() {
 
 # 1. The cases of cases.txt.
 n_cases=0
+trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; printf '%s' "${s%"${s##*[![:space:]]}"}"; }
 while IFS= read -r line; do
   case "$line" in "#"* | "") continue ;; esac
   IFS='|' read -r file pointer also what bug <<<"$line"
-  trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; printf '%s' "${s%"${s##*[![:space:]]}"}"; }
   file=$(trim "$file"); pointer=$(trim "$pointer"); also=$(trim "$also"); what=$(trim "$what"); bug=$(trim "${bug:-}")
   [ -f "$dir/$file" ] || { report "$what" "" $'\n'"    case file $dir/$file missing"; continue; }
   check_scenario "$dir/$file" "$pointer" "$also" "$what" "$bug"
