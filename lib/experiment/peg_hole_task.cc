@@ -200,6 +200,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
       world.Step();
       out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
       ++out.steps;
+      if (s.on_step) s.on_step(world, a);
 
       // What the physics did this step.
       // The net contact force on the tool side (peg and gripper), as the wrist sensor would see it.

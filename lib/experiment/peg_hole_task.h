@@ -34,6 +34,9 @@ struct PegHoleTrialSetup {
   TorqueControllerParams controller;
   FtSensorParams sensor;
   std::uint64_t sensor_seed = 0;
+  // Called after every control step with the world and the agent's output (for traces; the
+  // agent never sees what the hook sees).
+  std::function<void(const sim::World& world, const AgentOutput& output)> on_step;
 };
 
 // What the task measured; the runner adds ids and draws to make a TrialRecord.

@@ -437,6 +437,10 @@ void World::SetBodyPose(int body, const Isometry3& X_WO) {
 void World::Step() {
   Impl& s = *impl_;
   s.ApplyCommands();
+  if (!s.params.persistent_contacts) {
+    btDispatcher& dispatcher = *s.world->getDispatcher();
+    for (int m = 0; m < dispatcher.getNumManifolds(); ++m) dispatcher.getManifoldByIndexInternal(m)->clearManifold();
+  }
   s.world->stepSimulation(s.params.time_step_s, 0, s.params.time_step_s);
   s.time += s.params.time_step_s;
   s.ProcessContactsAndSensor();

@@ -21,6 +21,12 @@ struct WorldParams {
   double solver_residual_threshold = 1e-12;
   double contact_slop_m = 2e-6;     // allowed penetration before the solver pushes back (m)
   double contact_erp = 0.2;         // error reduction of contact constraints (erp2), 0..1
+  // Bullet keeps contact points from earlier steps in its manifolds (moved with the bodies, with
+  // the normal they had) until they drift past a breaking threshold of about a millimetre. In a
+  // 0.2 mm clearance such a stale point acts as a phantom support: a peg edge that touched the lip
+  // keeps being held by it after it moved off, and jams. Off (the default), every step's contacts
+  // come from the current geometry only.
+  bool persistent_contacts = false;
   Vector3 gravity_W{0, 0, -9.81};   // m/s²
   double robot_friction = 0.8;      // friction coefficient of robot links (gripper pads, arm)
   // Divergence bounds: a step that leaves them throws SimulationDiverged.

@@ -7,6 +7,8 @@
 
 #include "agent/insertion_agent.h"
 #include "agent/open_loop_agent.h"
+#include "experiment/runner.h"
+#include "experiment/scenario.h"
 #include "objects/peg_hole.h"
 
 namespace kpam2::experiment {
@@ -15,11 +17,11 @@ namespace {
 struct Fixture {
   objects::ObjectInstance peg, hole;
   RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
-  explicit Fixture(double chamfer_m = 0) {
+  explicit Fixture(double chamfer_m = 0, double width_m = 0.020) {
     const std::string dir = (std::filesystem::temp_directory_path() / "kpam2_peg_hole_task_test").string();
     objects::PegParams p;
     p.name = "square_20";
-    p.width_m = 0.020;
+    p.width_m = width_m;
     p.length_m = 0.080;
     p.chamfer_m = chamfer_m;
     peg = objects::MakePeg(p, dir);
@@ -71,6 +73,27 @@ TEST(PegHoleTask, OpenLoopJamsOnAOnePointFiveMillimetreErrorAndClosedLoopRecover
   const PegHoleOutcome a = RunPegHoleTrial(f.robot, s, closed);
   EXPECT_TRUE(a.success) << ToString(a.failure) << " depth " << a.final_depth_m << " phase " << a.last_phase;
   EXPECT_LT(a.peak_force_N, s.force_limit_N);
+}
+
+// Trial closed_loop/10 of the paper scenario (square_10, stepped 0.5 mm chamfer, perceived
+// 0.7 mm and 0.5° off): the lead rim slides across the lip into the opening and the peg goes in.
+// With Bullet's persistent contact points (WorldParams::persistent_contacts) a point left on the
+// lip by the slide kept holding the peg 1.2 mm deep until the time limit.
+TEST(PegHoleTask, PaperTrialTenInsertsAfterSlidingOverTheLip) {
+  const std::string src = KPAM2_SOURCE_DIR;
+  const Scenario scenario = LoadScenario(src + "/scenarios/paper/peg_hole.json", src + "/objects");
+  RunOptions o;
+  o.out_dir = (std::filesystem::temp_directory_path() / "kpam2_paper_trial_10").string();
+  o.progress = false;
+  o.existing = ExistingResults::kOverwrite;
+  o.shard = Shard{10, 65};  // job 10 of the method-major list: closed_loop/10
+  const RunResult r = RunScenario(scenario, o);
+  ASSERT_EQ(r.records.size(), 1u);
+  const TrialRecord& t = r.records[0];
+  ASSERT_EQ(t.id, "closed_loop/10");
+  ASSERT_EQ(t.instance, "square_10");
+  EXPECT_TRUE(t.success) << ToString(t.failure) << " depth " << t.final_depth_m;
+  EXPECT_FALSE(t.penetration_flag);
 }
 
 TEST(PegHoleTask, SameSetupSameOutcome) {
