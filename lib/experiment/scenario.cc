@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -9,6 +10,7 @@
 #include "experiment/json_fields.h"
 #include "objects/object_instance.h"
 #include "objects/peg_params_json.h"
+#include "objects/user_mesh.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -169,8 +171,10 @@ void CheckKeypointFile(FieldReader& r, const std::string& ptr, const std::string
   }
 }
 
+// Reads the instances; `clean` maps the /instances index of each one read without errors to its
+// index in `out`.
 void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir, Catalog& catalog,
-                   std::vector<InstanceSpec>* out) {
+                   std::vector<InstanceSpec>* out, std::map<size_t, size_t>* clean) {
   if (!r.Require(root, "", "instances", "a non-empty array of instances")) return;
   const Json& arr = root.at("instances");
   if (!arr.is_array() || arr.empty()) {
@@ -180,6 +184,7 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
   for (size_t i = 0; i < arr.size(); ++i) {
     const std::string ptr = Child("/instances", i);
     const Json& j = arr[i];
+    const size_t errors_before = r.errors().size();
     if (!r.Object(j, ptr, {"name", "catalog", "params", "mesh", "keypoints", "density_kg_m3", "tuned_on"})) continue;
     InstanceSpec spec;
     const int sources =
@@ -224,6 +229,43 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
       }
     }
     out->push_back(std::move(spec));
+    if (r.errors().size() == errors_before) (*clean)[i] = out->size() - 1;
+  }
+}
+
+// Builds, in memory, the peg of every instance read without errors and, when `hole` is given, its
+// hole: the objects `kpam2 run` will build, so that a mesh or keypoint file that the parser alone
+// cannot judge (empty, not a closed surface, not convex, peg_end off the axis) or a hole that
+// cannot be made is reported here, before anything is written.
+void CheckInstanceObjects(FieldReader& r, const std::vector<InstanceSpec>& specs, const std::map<size_t, size_t>& clean,
+                          const objects::HoleParams* hole, const std::string& objects_dir) {
+  for (const auto& [i, k] : clean) {
+    const InstanceSpec& spec = specs[k];
+    const std::string ptr = Child("/instances", i);
+    objects::ObjectInstance peg;
+    try {
+      if (!spec.mesh_path.empty()) {
+        peg = objects::BuildUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3);
+      } else {
+        objects::PegParams params = spec.params ? *spec.params : objects::LoadCatalogPeg(objects_dir, spec.catalog);
+        params.name = spec.name;
+        peg = objects::BuildPeg(params);
+      }
+    } catch (const InputError& e) {  // names the mesh or the keypoint file, and where in it
+      const bool keypoints = !spec.keypoints_path.empty() && e.file() == spec.keypoints_path;
+      r.Error(spec.mesh_path.empty() ? ptr : Child(ptr, keypoints ? "keypoints" : "mesh"), e.what());
+      continue;
+    } catch (const std::exception& e) {
+      r.Error(ptr, std::string("cannot build this peg: ") + e.what());
+      continue;
+    }
+    peg.name = spec.name;
+    if (!hole) continue;
+    try {
+      objects::BuildHoleFor(peg, *hole);
+    } catch (const std::exception& e) {
+      r.Error(ptr, std::string("cannot build the hole for this peg: ") + e.what());
+    }
   }
 }
 
@@ -404,11 +446,14 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
 
   const std::string base_dir = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
   Catalog catalog(objects_dir);
-  ReadInstances(r, root, base_dir, catalog, &s.instances);
+  std::map<size_t, size_t> instance_clean;  // /instances index → s.instances index
+  ReadInstances(r, root, base_dir, catalog, &s.instances, &instance_clean);
   ReadGrasp(r, root, &s.grasp);
   ReadPlacement(r, root, &s.placement);
   ReadPerception(r, root, &s.perception);
+  const size_t errors_before_hole = errors.size();
   ReadHole(r, root, &s.hole);
+  bool hole_clean = errors.size() == errors_before_hole;
   ReadMethods(r, root, &s.methods);
   r.Number(root, "", "time_limit_s", Unit::kSi, kTimeLimitS, &s.time_limit_s);
   r.Number(root, "", "success_depth_mm", Unit::kMm, kSuccessDepthMm, &s.success_depth_m);
@@ -418,6 +463,7 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   r.Integer(root, "", "renders", 0, kMaxRenders, &s.renders);
 
   if (s.hole.chamfer_m >= s.hole.depth_m) {  // MakeHoleFor needs the entry chamfer in [0, depth)
+    hole_clean = false;
     r.Error("/hole/chamfer_mm", "expected less than the hole depth (" +
                                     internal::FormatShortest(FromSi(s.hole.depth_m, Unit::kMm)) + " mm), got " +
                                     internal::FormatShortest(FromSi(s.hole.chamfer_m, Unit::kMm)));
@@ -427,6 +473,7 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
                                      internal::FormatShortest(FromSi(s.hole.depth_m, Unit::kMm)) + " mm), got " +
                                      internal::FormatShortest(FromSi(s.success_depth_m, Unit::kMm)));
   }
+  CheckInstanceObjects(r, s.instances, instance_clean, hole_clean ? &s.hole : nullptr, catalog.dir());
   errors.ThrowIfAny();
   return s;
 }

@@ -39,7 +39,7 @@ void AddWalls(const Polygon2& opening, double wall_m, double z0, double z1, std:
 
 }  // namespace
 
-ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, const std::string& out_dir) {
+ObjectInstance BuildHoleFor(const ObjectInstance& peg, const HoleParams& params) {
   const std::string who = "MakeHoleFor(" + peg.name + "): ";
   if (!(params.clearance_m > 0) || !std::isfinite(params.clearance_m)) throw std::invalid_argument(who + "clearance must be positive");
   if (!(params.depth_m > 0) || !(params.wall_m > 0) || !(params.base_m > 0) || !std::isfinite(params.depth_m + params.wall_m + params.base_m)) {
@@ -102,6 +102,11 @@ ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, 
       {"collision_boxes", static_cast<double>(hole.collision.size())},
   };
 
+  return hole;
+}
+
+ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, const std::string& out_dir) {
+  ObjectInstance hole = BuildHoleFor(peg, params);
   std::vector<Solid> solids;
   for (const Geometry& g : hole.collision) solids.push_back(SolidOf(g));
   std::filesystem::create_directories(out_dir);

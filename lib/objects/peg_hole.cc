@@ -237,7 +237,10 @@ std::vector<PegParamProblem> CheckPegParams(const PegParams& p) {
   return out;
 }
 
-ObjectInstance MakePeg(const PegParams& params, const std::string& out_dir) {
+namespace {
+
+// MakePeg without the files: the instance (render_mesh_path empty) and its exact solids.
+ObjectInstance BuildPegAndSolids(const PegParams& params, std::vector<Solid>* solids_out) {
   CheckName(params.name, "MakePeg");
   const std::vector<PegParamProblem> problems = CheckPegParams(params);
   if (!problems.empty()) {
@@ -309,6 +312,20 @@ ObjectInstance MakePeg(const PegParams& params, const std::string& out_dir) {
       {"vertex_truncation_m", params.section == Section::kPolygon && params.sides == 3 ? kStaircaseMaxVertexTruncationM : 0.0},
   };
 
+  *solids_out = std::move(solids);
+  return peg;
+}
+
+}  // namespace
+
+ObjectInstance BuildPeg(const PegParams& params) {
+  std::vector<Solid> solids;
+  return BuildPegAndSolids(params, &solids);
+}
+
+ObjectInstance MakePeg(const PegParams& params, const std::string& out_dir) {
+  std::vector<Solid> solids;
+  ObjectInstance peg = BuildPegAndSolids(params, &solids);
   std::filesystem::create_directories(out_dir);
   const std::string base = (std::filesystem::absolute(out_dir) / params.name).lexically_normal().string();
   peg.render_mesh_path = base + ".obj";

@@ -91,6 +91,9 @@ int RoundFacetCount(double width_m);
 // (peg_end = identity, handle = X_OG_nominal); creates out_dir if needed. `name`: letters, digits,
 // '_', '-', '.', not starting with '.'.
 ObjectInstance MakePeg(const PegParams& params, const std::string& out_dir);
+// MakePeg without writing anything: the same instance, render_mesh_path empty (to check that a peg
+// can be built, e.g. while validating a scenario). Throws as MakePeg does.
+ObjectInstance BuildPeg(const PegParams& params);
 
 struct HoleParams {
   double clearance_m = 0.0002;     // total: hole width = peg width + clearance
@@ -118,5 +121,8 @@ int ChamferLayerCount(double chamfer_m);
 // The result has mass 0, keypoint hole_top = identity, section_xy = the opening, and writes
 // `<out_dir>/<peg.name>_hole.obj` and `.keypoints.json`.
 ObjectInstance MakeHoleFor(const ObjectInstance& peg, const HoleParams& params, const std::string& out_dir);
+// MakeHoleFor without writing anything: the same instance, render_mesh_path empty. Throws as
+// MakeHoleFor does.
+ObjectInstance BuildHoleFor(const ObjectInstance& peg, const HoleParams& params);
 
 }  // namespace kpam2::objects

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <utility>
 #include <stdexcept>
 
 #include "common/error.h"
@@ -58,6 +60,30 @@ double NonConvexity(const render::TriangleMesh& mesh, const std::vector<Vector3>
   return worst;
 }
 
+// Edges of the mesh, its vertices welded by position, that do not join exactly two triangles:
+// (open: on one triangle only, over: on three or more). Both 0 for a closed 2-manifold surface.
+// Triangles with a repeated vertex are ignored.
+void CountBadEdges(const render::TriangleMesh& mesh, const std::vector<Vector3>& points, size_t* open, size_t* over) {
+  const auto index_of = [&](uint32_t v) {
+    const Vector3 p = mesh.vertices[v].cast<double>();
+    const auto it = std::lower_bound(points.begin(), points.end(), p, [](const Vector3& a, const Vector3& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });
+    return static_cast<size_t>(it - points.begin());
+  };
+  std::map<std::pair<size_t, size_t>, int> uses;
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const size_t a = index_of(mesh.indices[t]), b = index_of(mesh.indices[t + 1]), c = index_of(mesh.indices[t + 2]);
+    if (a == b || b == c || c == a) continue;
+    for (const auto& [u, v] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) ++uses[{std::min(u, v), std::max(u, v)}];
+  }
+  *open = *over = 0;
+  for (const auto& [edge, n] : uses) {
+    if (n == 1) ++*open;
+    if (n > 2) ++*over;
+  }
+}
+
 // Mass properties of a convex closed mesh: tetrahedra from an interior point, taken unsigned so
 // that the file's winding does not matter.
 SpatialInertia ConvexMeshInertia(const render::TriangleMesh& mesh, const std::vector<Vector3>& points, double density,
@@ -90,8 +116,7 @@ SpatialInertia ConvexMeshInertia(const render::TriangleMesh& mesh, const std::ve
 
 }  // namespace
 
-ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keypoints_path, double density_kg_m3,
-                           const std::string& out_dir) {
+ObjectInstance BuildUserPeg(const std::string& mesh_path, const std::string& keypoints_path, double density_kg_m3) {
   if (!(density_kg_m3 > 0) || !std::isfinite(density_kg_m3)) throw std::invalid_argument("LoadUserPeg: density must be positive");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(mesh_path, ec)) throw InputError(mesh_path, "", "cannot open the peg mesh");
@@ -103,6 +128,13 @@ ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keyp
   }
   const std::vector<Vector3> points = Positions(mesh);
   if (mesh.empty() || points.size() < 4) throw InputError(mesh_path, "", "the peg mesh is empty");
+  size_t open_edges = 0, shared_edges = 0;
+  CountBadEdges(mesh, points, &open_edges, &shared_edges);
+  if (open_edges > 0 || shared_edges > 0) {
+    throw InputError(mesh_path, "", "the peg mesh is not a closed manifold surface: " + std::to_string(open_edges) +
+                                        " edges belong to one triangle only (a hole in the surface), " +
+                                        std::to_string(shared_edges) + " to more than two");
+  }
   const double bump = NonConvexity(mesh, points);
   if (bump > kUserMeshConvexityToleranceM) {
     throw InputError(mesh_path, "", "the peg mesh is not convex: vertices lie up to " + Mm(bump) +
@@ -170,6 +202,12 @@ ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keyp
       {"collision_boxes", static_cast<double>(peg.collision.size())},
   };
   peg.render_mesh_path = std::filesystem::absolute(mesh_path).lexically_normal().string();
+  return peg;
+}
+
+ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keypoints_path, double density_kg_m3,
+                           const std::string& out_dir) {
+  ObjectInstance peg = BuildUserPeg(mesh_path, keypoints_path, density_kg_m3);
   std::filesystem::create_directories(out_dir);
   WriteKeypointFile(peg.name, peg.keypoints,
                     (std::filesystem::absolute(out_dir) / (peg.name + ".keypoints.json")).lexically_normal().string());

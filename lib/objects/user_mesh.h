@@ -25,10 +25,16 @@ constexpr double kUserSectionFitToleranceM = 2e-6;     // hull within this of a 
 // `handle` = X_OG_nominal added, is rewritten to `<out_dir>/<name>.keypoints.json`, name = the
 // mesh file's stem. category "peg".
 //
-// Throws InputError naming the file when the mesh is missing, unreadable, empty, not convex
-// within kUserMeshConvexityToleranceM, has its tip off z = 0 or its axis outside the section, or
-// when the keypoint file is bad or lacks peg_end; std::invalid_argument on a non-positive density.
+// Throws InputError naming the file when the mesh is missing, unreadable, empty, not a closed
+// manifold surface (after welding vertices at equal positions, every edge joins exactly two
+// triangles), not convex within kUserMeshConvexityToleranceM, has its tip off z = 0 or its axis
+// outside the section, or when the keypoint file is bad, lacks peg_end or has peg_end's z off the
+// peg axis by more than kPegAxisToleranceRad; std::invalid_argument on a non-positive density.
 ObjectInstance LoadUserPeg(const std::string& mesh_path, const std::string& keypoints_path, double density_kg_m3,
                            const std::string& out_dir);
+
+// LoadUserPeg without writing the keypoint file (the instance's keypoints hold `handle` all the
+// same): every check of LoadUserPeg, for validating a scenario before anything is written.
+ObjectInstance BuildUserPeg(const std::string& mesh_path, const std::string& keypoints_path, double density_kg_m3);
 
 }  // namespace kpam2::objects

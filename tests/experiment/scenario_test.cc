@@ -26,12 +26,32 @@ class ScenarioTest : public testing::TempDirTest {
     Write("objects/pegs/peg_hex_16.json",
           R"({"name": "peg_hex_16", "params": {"section": "polygon", "sides": 6, "width_mm": 16, "length_mm": 70},
               "notes": "test peg"})");
-    Write("scenarios/meshes/star.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    Write("scenarios/meshes/star_keypoints.json",
-          R"({"object": "star", "frame": "O", "keypoints": {"peg_end": {"position_m": [0, 0, 0],
+    // A 20 mm cube in the peg frame (tip face at z = 0), and bad meshes: the cube without its top
+    // (open), with a two-sided wall inside it (edges on four triangles), an L-shaped prism (not convex).
+    const std::string cube_v =
+        "v -0.01 -0.01 -0.02\nv 0.01 -0.01 -0.02\nv 0.01 0.01 -0.02\nv -0.01 0.01 -0.02\n"
+        "v -0.01 -0.01 0\nv 0.01 -0.01 0\nv 0.01 0.01 0\nv -0.01 0.01 0\n";
+    const std::string cube_sides = "f 1 3 2\nf 1 4 3\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+    Write("scenarios/meshes/cube.obj", cube_v + cube_sides + "f 5 6 7\nf 5 7 8\n");
+    Write("scenarios/meshes/open.obj", cube_v + cube_sides + "f 5 6 7\n");
+    Write("scenarios/meshes/fin.obj", cube_v + cube_sides + "f 5 6 7\nf 5 7 8\nf 5 7 3\nf 5 3 7\n");
+    Write("scenarios/meshes/ell.obj",
+          "v -0.005 -0.005 -0.02\nv 0.015 -0.005 -0.02\nv 0.015 0.005 -0.02\nv 0.005 0.005 -0.02\n"
+          "v 0.005 0.015 -0.02\nv -0.005 0.015 -0.02\n"
+          "v -0.005 -0.005 0\nv 0.015 -0.005 0\nv 0.015 0.005 0\nv 0.005 0.005 0\nv 0.005 0.015 0\nv -0.005 0.015 0\n"
+          "f 1 3 2\nf 1 4 3\nf 1 5 4\nf 1 6 5\nf 7 8 9\nf 7 9 10\nf 7 10 11\nf 7 11 12\n"
+          "f 1 2 8\nf 1 8 7\nf 2 3 9\nf 2 9 8\nf 3 4 10\nf 3 10 9\nf 4 5 11\nf 4 11 10\n"
+          "f 5 6 12\nf 5 12 11\nf 6 1 7\nf 6 7 12\n");
+    Write("scenarios/meshes/empty.obj", "# no vertices\n");
+    // peg_end turned 1e-3 rad about x: its z is not the mesh's axis.
+    Write("scenarios/meshes/tilted_keypoints.json",
+          R"({"object": "cube", "frame": "O", "keypoints": {"peg_end": {"position_m": [0, 0, 0],
+              "quaternion_wxyz": [0.999999875, 0.0005, 0, 0]}}})");
+    Write("scenarios/meshes/cube_keypoints.json",
+          R"({"object": "cube", "frame": "O", "keypoints": {"peg_end": {"position_m": [0, 0, 0],
               "quaternion_wxyz": [1, 0, 0, 0]}}})");
     Write("scenarios/meshes/handle_only.json",
-          R"({"object": "star", "frame": "O", "keypoints": {"handle": {"position_m": [0, 0, -0.05],
+          R"({"object": "cube", "frame": "O", "keypoints": {"handle": {"position_m": [0, 0, -0.05],
               "quaternion_wxyz": [1, 0, 0, 0]}}})");
   }
   std::string objects() const { return Path("objects"); }
@@ -107,7 +127,7 @@ TEST_F(ScenarioTest, ReadsAllThreeInstanceSourcesWithPathsRelativeToTheScenario)
   const Scenario s = LoadPatched(R"({"instances": [
       {"catalog": "peg_hex_16", "tuned_on": true},
       {"name": "inline_rect", "params": {"section": "rectangle", "width_mm": 20, "depth_mm": 12, "length_mm": 90}},
-      {"mesh": "meshes/star.obj", "keypoints": "meshes/star_keypoints.json"}]})");
+      {"mesh": "meshes/cube.obj", "keypoints": "meshes/cube_keypoints.json"}]})");
   ASSERT_EQ(s.instances.size(), 3u);
   EXPECT_EQ(s.instances[0].name, "peg_hex_16");
   EXPECT_TRUE(s.instances[0].tuned_on);
@@ -115,9 +135,9 @@ TEST_F(ScenarioTest, ReadsAllThreeInstanceSourcesWithPathsRelativeToTheScenario)
   EXPECT_EQ(s.instances[1].params->section, objects::Section::kRectangle);
   EXPECT_DOUBLE_EQ(s.instances[1].params->depth_m, 0.012);
   EXPECT_EQ(s.instances[1].params->name, "inline_rect");
-  EXPECT_EQ(s.instances[2].name, "star");  // defaults to the mesh file's stem
-  EXPECT_EQ(s.instances[2].mesh_path, Path("scenarios/meshes/star.obj"));
-  EXPECT_EQ(s.instances[2].keypoints_path, Path("scenarios/meshes/star_keypoints.json"));
+  EXPECT_EQ(s.instances[2].name, "cube");  // defaults to the mesh file's stem
+  EXPECT_EQ(s.instances[2].mesh_path, Path("scenarios/meshes/cube.obj"));
+  EXPECT_EQ(s.instances[2].keypoints_path, Path("scenarios/meshes/cube_keypoints.json"));
 }
 
 TEST_F(ScenarioTest, PlacementList) {
@@ -190,15 +210,30 @@ const BadCase kBadCases[] = {
      "/instances/1", "duplicate instance name"},
     {"instance without a source", R"({"instances": [{"name": "a"}]})", "/instances/0", "exactly one of"},
     {"instance with two sources",
-     R"({"instances": [{"catalog": "peg_square_20", "mesh": "meshes/star.obj", "keypoints": "meshes/star_keypoints.json"}]})",
+     R"({"instances": [{"catalog": "peg_square_20", "mesh": "meshes/cube.obj", "keypoints": "meshes/cube_keypoints.json"}]})",
      "/instances/0", "exactly one of"},
-    {"missing mesh file", R"({"instances": [{"mesh": "meshes/nope.obj", "keypoints": "meshes/star_keypoints.json"}]})",
+    {"missing mesh file", R"({"instances": [{"mesh": "meshes/nope.obj", "keypoints": "meshes/cube_keypoints.json"}]})",
      "/instances/0/mesh", "existing file"},
-    {"mesh without keypoints", R"({"instances": [{"mesh": "meshes/star.obj"}]})", "/instances/0/keypoints",
+    {"mesh without keypoints", R"({"instances": [{"mesh": "meshes/cube.obj"}]})", "/instances/0/keypoints",
      "missing required key"},
     {"keypoints without peg_end",
-     R"({"instances": [{"mesh": "meshes/star.obj", "keypoints": "meshes/handle_only.json"}]})",
+     R"({"instances": [{"mesh": "meshes/cube.obj", "keypoints": "meshes/handle_only.json"}]})",
      "/instances/0/keypoints", "peg_end"},
+    {"empty mesh", R"({"instances": [{"mesh": "meshes/empty.obj", "keypoints": "meshes/cube_keypoints.json"}]})",
+     "/instances/0/mesh", "empty.obj", false},
+    {"mesh with a hole in its surface",
+     R"({"instances": [{"mesh": "meshes/open.obj", "keypoints": "meshes/cube_keypoints.json"}]})", "/instances/0/mesh",
+     "not a closed manifold surface: 3 edges belong to one triangle only", false},
+    {"mesh with a wall inside",
+     R"({"instances": [{"mesh": "meshes/fin.obj", "keypoints": "meshes/cube_keypoints.json"}]})", "/instances/0/mesh",
+     "0 edges belong to one triangle only (a hole in the surface), 2 to more than two", false},
+    {"non-convex mesh", R"({"instances": [{"mesh": "meshes/ell.obj", "keypoints": "meshes/cube_keypoints.json"}]})",
+     "/instances/0/mesh", "not convex", false},
+    {"peg_end off the mesh axis",
+     R"({"instances": [{"mesh": "meshes/cube.obj", "keypoints": "meshes/tilted_keypoints.json"}]})",
+     "/instances/0/keypoints", "tilted_keypoints.json: at /keypoints/peg_end/quaternion_wxyz: peg_end's z axis", false},
+    {"hole chamfer as deep as the hole", R"({"hole": {"depth_mm": 20, "chamfer_mm": 20}, "success_depth_mm": 10})",
+     "/hole/chamfer_mm", "less than the hole depth"},
     {"density on a catalog peg", R"({"instances": [{"catalog": "peg_square_20", "density_kg_m3": 1000}]})",
      "/instances/0/density_kg_m3", "only with \"mesh\""},
     {"inline params without a name", R"({"instances": [{"params": {"width_mm": 20}}]})", "/instances/0/name",
@@ -245,6 +280,26 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadScenario, ::testing::ValuesIn(kBadCases),
                            }
                            return name;
                          });
+
+TEST_F(ScenarioTest, ObjectErrorsPointAtTheirInstanceAfterASkippedOne) {
+  json j = Minimal();
+  j.merge_patch(json::parse(
+      R"({"instances": [5, {"mesh": "meshes/ell.obj", "keypoints": "meshes/cube_keypoints.json"}, {"catalog": "peg_hex_16"},
+                        {"mesh": "meshes/open.obj", "keypoints": "meshes/cube_keypoints.json"}]})"));
+  const std::string path = WriteScenario(j);
+  try {
+    LoadScenario(path, objects());
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("3 errors:"), std::string::npos) << what;
+    EXPECT_NE(what.find(path + ": at /instances/0: expected an object"), std::string::npos) << what;
+    EXPECT_NE(what.find(path + ": at /instances/1/mesh: " + Path("scenarios/meshes/ell.obj") + ": the peg mesh is not convex"),
+              std::string::npos) << what;
+    EXPECT_NE(what.find(path + ": at /instances/3/mesh: " + Path("scenarios/meshes/open.obj") + ": the peg mesh is not a closed"),
+              std::string::npos) << what;
+  }
+}
 
 TEST_F(ScenarioTest, ReportsEveryErrorAtOnce) {
   json j = Minimal();
@@ -374,7 +429,7 @@ const char* kFullPatch = R"({
     "description": "every field set", "seed": 42,
     "instances": [{"catalog": "peg_hex_16", "tuned_on": true},
                   {"name": "inline_rect", "params": {"section": "rectangle", "width_mm": 20, "depth_mm": 12.3}},
-                  {"name": "star_peg", "mesh": "meshes/star.obj", "keypoints": "meshes/star_keypoints.json",
+                  {"name": "cube_peg", "mesh": "meshes/cube.obj", "keypoints": "meshes/cube_keypoints.json",
                    "density_kg_m3": 1100}],
     "grasp": {"along_mm": [-1.7, 2.3], "across_mm": 0.1, "roll_deg": [-3.3, 3.3], "pitch_deg": [-0.7, 1.1],
               "yaw_deg": 2.9},

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -207,6 +208,38 @@ TEST(Hole, OpeningIsExpressedInThePegEndFrame) {
   }
   peg.keypoints["peg_end"].rotate(Eigen::AngleAxisd(0.1, Vector3::UnitX()));
   EXPECT_THROW(MakeHoleFor(peg, HoleParams(), dir), std::invalid_argument);
+}
+
+// BuildPeg and BuildHoleFor (used to check a scenario before a run) give what MakePeg and
+// MakeHoleFor give, and write nothing.
+TEST(Hole, BuildWithoutFilesEqualsMake) {
+  const std::string dir = testing::FreshTestDir();
+  HoleParams hp;
+  hp.chamfer_m = 0.001;
+  for (const PegParams& p : Pegs()) {
+    const ObjectInstance made = MakePeg(p, dir + "/made");
+    const ObjectInstance built = BuildPeg(p);
+    EXPECT_TRUE(built.render_mesh_path.empty());
+    EXPECT_EQ(built.parameters, made.parameters) << p.name;
+    ASSERT_EQ(built.collision.size(), made.collision.size()) << p.name;
+    for (size_t i = 0; i < built.collision.size(); ++i) {
+      EXPECT_EQ(built.collision[i].size, made.collision[i].size) << p.name;
+      EXPECT_TRUE(built.collision[i].X_LG.isApprox(made.collision[i].X_LG, 0)) << p.name;
+    }
+    const ObjectInstance hole_made = MakeHoleFor(made, hp, dir + "/made");
+    const ObjectInstance hole_built = BuildHoleFor(built, hp);
+    EXPECT_TRUE(hole_built.render_mesh_path.empty());
+    EXPECT_EQ(hole_built.parameters, hole_made.parameters) << p.name;
+    EXPECT_EQ(hole_built.section_xy, hole_made.section_xy) << p.name;
+    ASSERT_EQ(hole_built.collision.size(), hole_made.collision.size()) << p.name;
+  }
+  HoleParams too_deep_chamfer = hp;
+  too_deep_chamfer.chamfer_m = hp.depth_m;
+  EXPECT_THROW(BuildHoleFor(BuildPeg(Pegs()[0]), too_deep_chamfer), std::invalid_argument);
+  // Only MakePeg and MakeHoleFor wrote files.
+  size_t files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 4 * Pegs().size());
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -123,6 +124,42 @@ TEST(UserPeg, BadInputsNameTheFile) {
   const std::string raised = WriteHexPrism(dir, 0, 0.01);
   ExpectInputError([&] { LoadUserPeg(raised, keypoints, kDensity, dir); }, raised, "tip");
   EXPECT_THROW(LoadUserPeg(hex, keypoints, 0, dir), std::invalid_argument);
+}
+
+// A mesh whose surface is not closed, or has edges on more than two triangles, is no solid: its
+// volume (and mass) would be meaningless even where its vertices are convex.
+TEST(UserPeg, OpenOrNonManifoldMeshIsRejected) {
+  const std::string dir = testing::FreshTestDir();
+  const std::string keypoints = WriteKeypoints(dir, true);
+  const std::string cube_v =
+      "v -0.01 -0.01 -0.02\nv 0.01 -0.01 -0.02\nv 0.01 0.01 -0.02\nv -0.01 0.01 -0.02\n"
+      "v -0.01 -0.01 0\nv 0.01 -0.01 0\nv 0.01 0.01 0\nv -0.01 0.01 0\n";
+  const std::string sides = "f 1 3 2\nf 1 4 3\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  const std::string closed = dir + "/cube.obj", open = dir + "/open.obj", wall = dir + "/wall.obj";
+  std::ofstream(closed) << cube_v << sides << "f 5 6 7\nf 5 7 8\n";
+  std::ofstream(open) << cube_v << sides << "f 5 6 7\n";
+  std::ofstream(wall) << cube_v << sides << "f 5 6 7\nf 5 7 8\nf 5 7 3\nf 5 3 7\n";
+  const ObjectInstance cube = BuildUserPeg(closed, keypoints, kDensity);
+  EXPECT_NEAR(cube.inertia.mass, kDensity * 0.02 * 0.02 * 0.02, 1e-9);
+  ExpectInputError([&] { BuildUserPeg(open, keypoints, kDensity); }, open,
+                   "not a closed manifold surface: 3 edges belong to one triangle only");
+  ExpectInputError([&] { BuildUserPeg(wall, keypoints, kDensity); }, wall, ", 2 to more than two");
+}
+
+// BuildUserPeg makes the instance LoadUserPeg makes, without writing its keypoint file.
+TEST(UserPeg, BuildWritesNothing) {
+  const std::string dir = testing::FreshTestDir();
+  const std::string mesh = WriteHexPrism(dir, 0.1);
+  const std::string keypoints = WriteKeypoints(dir, true);
+  const ObjectInstance built = BuildUserPeg(mesh, keypoints, kDensity);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
+  const ObjectInstance loaded = LoadUserPeg(mesh, keypoints, kDensity, dir + "/out");
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/hex_user.keypoints.json"));
+  EXPECT_EQ(built.parameters, loaded.parameters);
+  EXPECT_EQ(built.section_xy, loaded.section_xy);
+  EXPECT_EQ(built.render_mesh_path, loaded.render_mesh_path);
+  EXPECT_TRUE(built.X_OG_nominal.isApprox(loaded.X_OG_nominal, 0));
+  EXPECT_EQ(built.keypoints.size(), loaded.keypoints.size());
 }
 
 }  // namespace
