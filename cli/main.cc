@@ -11,6 +11,11 @@
 int main(int argc, char** argv) {
   CLI::App app{"kpam2 — kPAM 2.0 keypoint feedback-control experiments in Bullet"};
   app.require_subcommand(1);
+  // A bad command line (unknown option, missing or malformed argument, …) prints the problem and
+  // the usage of the (sub)command it was given to, on stderr; main() then exits with code 2.
+  app.failure_message([](const CLI::App* failed, const CLI::Error& e) {
+    return std::string("kpam2: error: ") + e.what() + "\n\n" + failed->help();
+  });
   app.set_version_flag("--version", std::string("kpam2 ") + kpam2::Version() + " (git " + kpam2::GitRevision() + ")");
 
   kpam2::cli::DemoOptions demo;

@@ -216,8 +216,11 @@ TrialLines ReadTrialLines(const std::string& path, bool drop_torn_last) {
     try {
       r = FromJsonLine(line, path, line_number);
     } catch (const InputError& e) {
-      if (!(last && drop_torn_last)) {
-        throw InputError(path, "line " + std::to_string(line_number),
+      // A torn write leaves a last line without its newline, or bytes that are not JSON; a whole
+      // JSON record with a bad field is bad input, not an interruption.
+      const bool torn = !terminated || !Json::accept(line);
+      if (!(last && drop_torn_last && torn)) {
+        throw InputError(path, e.where(),
                          std::string(terminated ? "" : "partial last line (an interrupted write?): ") + e.detail());
       }
       out.dropped_torn_line = true;

@@ -113,8 +113,8 @@ struct TrialLines {
 };
 
 // Reads `path` (a missing file is empty). Blank lines are skipped. When `drop_torn_last` is set,
-// a last line that lacks its newline or does not parse — an interrupted write — is dropped (and
-// reported in the result); otherwise it is an error. A malformed line elsewhere or an id seen
+// a bad last line that lacks its newline or is not JSON — an interrupted write — is dropped (and
+// reported in the result); otherwise (and for a whole JSON line with a bad field) it is an error. A malformed line elsewhere or an id seen
 // twice throws InputError naming the file and the line.
 TrialLines ReadTrialLines(const std::string& path, bool drop_torn_last);
 

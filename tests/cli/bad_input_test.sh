@@ -2,9 +2,9 @@
 # Bad input through the CLI. Every case of DATA/bad_inputs/cases.txt goes through `kpam2 validate`
 # and `kpam2 run … --out DIR`: each must exit 2 with stderr naming the file and the JSON pointer of
 # the bad field (the line and column for malformed JSON), and run must leave DIR uncreated. Then a
-# missing scenario file, a directory, a deeply nested value, many duplicates, and bad command
-# lines (exit 2 with usage). Cases marked with a known bug in cases.txt (and the usage check)
-# print "KNOWN BUG: …" instead of failing.
+# missing scenario file, a directory, a deeply nested value, many duplicates, bad command lines
+# (exit 2 with the usage), and bad trials.jsonl lines (exit 2 naming the file, line and field).
+# Cases marked with a known bug in cases.txt print "KNOWN BUG: …" instead of failing.
 #
 # usage: bad_input_test.sh KPAM2_BINARY DATA_DIR
 set -u
@@ -16,7 +16,6 @@ trap 'rm -rf "$tmp"' EXIT
 passed=0
 failed=0
 known=0
-cli_usage_bug="CLI11 prints only 'Run with --help for more information.', not the usage (cli/main.cc could set app.failure_message(CLI::FailureMessage::help))"
 
 # report WHAT KNOWN PROBLEMS: one verdict per case.
 report() {
@@ -132,30 +131,79 @@ else
   report "duplicates reported once each" "" ""
 fi
 
-# 3. Bad command lines: exit 2, the problem named, the usage shown, nothing written.
+# 3. Bad command lines: exit 2, the problem named, the usage of the (sub)command shown, nothing
+# written.
 good="$data/scenarios/tiny.json"
-check_cli() {  # WHAT NEEDLE ARGS…
-  local what="$1" needle="$2"
-  shift 2
+check_cli() {  # WHAT NEEDLE USAGE ARGS…: USAGE is the subcommand whose usage line must be shown ("" for kpam2's)
+  local what="$1" needle="$2" usage="$3"
+  shift 3
   problems=""
   run_cli "kpam2 $*" 2 "$kpam2" "$@"
-  expect_stderr "$tmp/err" "$needle"
+  expect_stderr "$tmp/err" "kpam2: error: " "$needle" "Usage: $kpam2${usage:+ $usage} [OPTIONS]"
   [ -e "$tmp/cli_out" ] && problems="$problems"$'\n'"    wrote $tmp/cli_out"
   rm -rf "$tmp/cli_out"
   report "$what" "" "$problems"
-  grep -q "Usage" "$tmp/err" || no_usage="$no_usage"$'\n'"    $what: $(tr '\n' ' ' <"$tmp/err")"
 }
-no_usage=""
-check_cli "validate with an unknown option" "--frob" validate --frob "$good"
-check_cli "validate without the scenario" "scenario is required" validate
-check_cli "validate with two scenarios" "$good" validate "$good" "$good"
-check_cli "run without the scenario" "scenario is required" run --out "$tmp/cli_out"
-check_cli "run with --out missing its argument" "--out" run "$good" --out
-check_cli "run with an unknown option" "--frob" run "$good" --out "$tmp/cli_out" --frob
-check_cli "run with a non-numeric --jobs" "--jobs" run "$good" --out "$tmp/cli_out" --jobs many
-check_cli "an unknown subcommand" "subcommand" frobnicate "$good"
-# The usage, over all of them (a known bug, reported apart from the checks above).
-report "bad command lines show the usage" "$cli_usage_bug" "$no_usage"
+check_cli "validate with an unknown option" "--frob" validate validate --frob "$good"
+check_cli "validate without the scenario" "scenario is required" validate validate
+check_cli "validate with two scenarios" "$good" validate validate "$good" "$good"
+check_cli "run without the scenario" "scenario is required" run run --out "$tmp/cli_out"
+check_cli "run with --out missing its argument" "--out" run run "$good" --out
+check_cli "run with an unknown option" "--frob" run run "$good" --out "$tmp/cli_out" --frob
+check_cli "run with a non-numeric --jobs" "--jobs" run run "$good" --out "$tmp/cli_out" --jobs many
+check_cli "run with -j 0" "not in range 1 to 256" run run "$good" --out "$tmp/cli_out" -j 0
+check_cli "run with -j 257" "not in range 1 to 256" run run "$good" --out "$tmp/cli_out" -j 257
+check_cli "run with -j missing its argument" "-j" run run "$good" --out "$tmp/cli_out" -j
+check_cli "run with --resume and --overwrite" "excludes" run run "$good" --out "$tmp/cli_out" --resume --overwrite
+check_cli "table without a directory" "dirs is required" table table
+check_cli "merge without --out" "--out is required" merge merge "$tmp"
+check_cli "an unknown subcommand" "subcommand" "" frobnicate "$good"
+check_cli "no subcommand" "subcommand" ""
+
+# 4. Bad trials.jsonl lines, read back by `kpam2 table`, `kpam2 run --resume` and `kpam2 merge`: exit 2
+# with the file, the line and (for a bad field) its pointer. The first of the two lines of a real run
+# of the tiny scenario is spoiled (a last line that does not parse is a torn write, which --resume
+# drops; the first one is not).
+ref="$tmp/trials_ref"
+if "$kpam2" run "$good" --out "$ref" --quiet >/dev/null 2>"$tmp/err"; then
+  check_trials() {  # WHAT SED_EXPR NEEDLE
+    local what="$1" expr="$2" needle="$3" d="$tmp/trials_bad" cmd
+    rm -rf "$d" "$tmp/merged"
+    cp -r "$ref" "$d"
+    sed -i "1$expr" "$d/trials.jsonl"
+    if cmp -s "$ref/trials.jsonl" "$d/trials.jsonl"; then
+      report "trials.jsonl with $what" "" $'\n'"    the sed expression '$expr' changed nothing"
+      return
+    fi
+    for cmd in table resume merge; do
+      problems=""
+      case "$cmd" in
+        table) run_cli "kpam2 table" 2 "$kpam2" table "$d" ;;
+        resume) run_cli "kpam2 run --resume" 2 "$kpam2" run "$good" --out "$d" --resume --quiet ;;
+        merge) run_cli "kpam2 merge" 2 "$kpam2" merge "$d" --out "$tmp/merged" ;;
+      esac
+      expect_stderr "$tmp/err" "kpam2: error: $d/trials.jsonl: at line 1" "$needle"
+      [ "$cmd" = merge ] && [ -e "$tmp/merged/trials.jsonl" ] && problems="$problems"$'\n'"    merge wrote trials.jsonl"
+      report "trials.jsonl with $what, kpam2 $cmd" "" "$problems"
+    done
+  }
+  # A whole last line with a bad field is bad input, not a torn write: --resume must not drop it.
+  problems=""
+  rm -rf "$tmp/trials_bad" && cp -r "$ref" "$tmp/trials_bad"
+  sed -i '2s/"trial":0/"trial":"0"/' "$tmp/trials_bad/trials.jsonl"
+  run_cli "kpam2 run --resume" 2 "$kpam2" run "$good" --out "$tmp/trials_bad" --resume --quiet
+  expect_stderr "$tmp/err" "$tmp/trials_bad/trials.jsonl: at line 2, /trial: expected a non-negative integer"
+  report "trials.jsonl with a bad field on its last line, kpam2 run --resume" "" "$problems"
+  check_trials "a number beyond double" 's/"peak_force_N":[0-9.]*/"peak_force_N":1e400/' "number overflow"
+  check_trials "a string for an integer" 's/"trial":0/"trial":"0"/' ", /trial: expected a non-negative integer"
+  check_trials "a negative trial index" 's/"trial":0/"trial":-1/' ", /trial: expected a non-negative integer"
+  check_trials "a string for a number" 's/"sim_time_s":[0-9.]*/"sim_time_s":"6"/' ", /sim_time_s: expected a number or null"
+  check_trials "an unknown failure" 's/"failure":"[a-z_]*"/"failure":"wedged"/; s/"failure":null/"failure":"wedged"/' \
+    ", /failure: unknown failure"
+  check_trials "an object for a string" 's/"instance":"[a-z_0-9]*"/"instance":{}/' ", /instance: expected a string"
+else
+  report "a reference run for the trials.jsonl cases" "" $'\n'"    $(head -c 400 "$tmp/err")"
+fi
 
 echo "known bugs: $known"
 echo "bad_input_test: $passed passed, $failed failed"

@@ -141,6 +141,15 @@ TEST(TrialRecord, MalformedLinesNameFileLineAndField) {
                   "expected a number or null");
   ExpectLineError(Replace(good, R"("sim_time_s")", R"("wall_time_s":1,"sim_time_s")"), "line 12, /wall_time_s",
                   "unknown key");
+  // A number beyond double is a parse problem of its own in nlohmann::json (out_of_range).
+  ExpectLineError(Replace(good, R"("peak_force_N":31.416)", R"("peak_force_N":1e400)"), "line 12", "number overflow");
+  ExpectLineError(Replace(good, R"("trial":7)", R"("trial":-7)"), "line 12, /trial", "non-negative integer");
+  ExpectLineError(Replace(good, R"("trial":7)", R"("trial":7.5)"), "line 12, /trial", "non-negative integer");
+  ExpectLineError(Replace(good, R"("trial":7)", R"("trial":99999999999)"), "line 12, /trial", "non-negative integer");
+  ExpectLineError(Replace(good, R"("seed":18446744073709551615)", R"("seed":-1)"), "line 12, /seed", "integer in");
+  ExpectLineError(Replace(good, R"("id":"closed_loop/7")", R"("id":7)"), "line 12, /id", "expected a string");
+  ExpectLineError(Replace(good, R"("instance_tuned_on":true)", R"("instance_tuned_on":null)"),
+                  "line 12, /instance_tuned_on", "true or false");
 }
 
 }  // namespace
