@@ -18,6 +18,7 @@ struct RunOptions {
   std::string out_dir;  // default results/<scenario name> (results/<scenario name>/shard_<I> for a shard)
   bool quiet = false;
   int threads = 1;
+  bool isolate = false;  // each trial in a child process (experiment::RunOptions::isolate)
   std::string shard;     // "I/N": only that slice of the trial list; empty: all trials
   bool resume = false;   // keep the finished trials in out_dir, run the rest
   bool overwrite = false;  // replace results already in out_dir

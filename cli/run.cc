@@ -98,6 +98,7 @@ int RunRun(const RunOptions& o) {
   ro.out_dir = out;
   ro.progress = !o.quiet;
   ro.threads = o.threads;
+  ro.isolate = o.isolate;
   ro.existing = o.resume      ? experiment::ExistingResults::kResume
                 : o.overwrite ? experiment::ExistingResults::kOverwrite
                               : experiment::ExistingResults::kRefuse;
@@ -105,6 +106,7 @@ int RunRun(const RunOptions& o) {
 
   std::string resume = Quote(o.program) + " run " + Quote(o.scenario) + " --out " + Quote(out);
   if (o.threads != 1) resume += " -j " + std::to_string(o.threads);
+  if (o.isolate) resume += " --isolate";
   if (!ro.shard.whole()) resume += " --shard " + ro.shard.ToString();
   if (o.quiet) resume += " --quiet";
   resume += " --resume";

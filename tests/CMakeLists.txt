@@ -34,6 +34,8 @@ add_executable(experiment_test experiment/peg_hole_task_test.cc)
 target_link_libraries(experiment_test PRIVATE kpam2_experiment GTest::gtest_main)
 gtest_discover_tests(experiment_test DISCOVERY_TIMEOUT 60)
 add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# Faults during a run: --isolate, the test-only KPAM2_INJECT_FAULT, diverging simulations.
+add_test(NAME isolate_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/isolate_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME schema_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema/schema_test.py $<TARGET_FILE:kpam2>)
 add_test(NAME bad_input_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 

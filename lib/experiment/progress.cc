@@ -57,15 +57,17 @@ void SweepProgress::DrawLocked() {
   std::fflush(out_);
 }
 
-void SweepProgress::Start(int threads) {
+void SweepProgress::Start(int threads, bool processes) {
   if (!options_.enabled) return;
   std::lock_guard<std::mutex> lock(mutex_);
   const int to_run = total_ - already_done_;
+  const std::string on = std::to_string(threads) + (processes ? " process" : " thread") +
+                         (threads == 1 ? "" : processes ? "es" : "s") + (processes ? " (isolated)" : "");
   if (already_done_ > 0) {
-    std::fprintf(out_, "kpam2: %d of %d trials already done; running %d on %d thread%s\n", already_done_, total_,
-                 to_run, threads, threads == 1 ? "" : "s");
+    std::fprintf(out_, "kpam2: %d of %d trials already done; running %d on %s\n", already_done_, total_, to_run,
+                 on.c_str());
   } else {
-    std::fprintf(out_, "kpam2: running %d trials on %d thread%s\n", to_run, threads, threads == 1 ? "" : "s");
+    std::fprintf(out_, "kpam2: running %d trials on %s\n", to_run, on.c_str());
   }
   if (options_.terminal) DrawLocked();
   std::fflush(out_);

@@ -26,8 +26,9 @@ class SweepProgress {
   SweepProgress(int total, int already_done, int already_failed, const ProgressOptions& options,
                 std::FILE* out = stderr);
 
-  // The first line: how many trials run now, on how many threads.
-  void Start(int threads);
+  // The first line: how many trials run now, on how many threads (or, `processes`, child
+  // processes: kpam2 run --isolate).
+  void Start(int threads, bool processes = false);
   // One finished trial.
   void TrialDone(const TrialRecord& record);
   // Redraws the terminal line (elapsed time and ETA move on); no-op for plain lines.

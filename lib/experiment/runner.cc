@@ -1,14 +1,24 @@
 #include "experiment/runner.h"
 
+#include <poll.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdlib>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <mutex>
+#include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "agent/insertion_agent.h"
@@ -74,11 +84,34 @@ class TrialRenderer {
   std::unique_ptr<render::OsmesaContext> context_;
 };
 
-// One trial of `method` on the draws `d`: builds the setup from the draws (truth for the world,
-// truth × detection error for perception), runs it and fills the record. Never throws for a
-// failure inside the trial: that becomes Failure::kError with the message.
-TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const std::string& method,
-                        const TrialDraws& d, const FrameHook& hook, double* physics_s) {
+// The agent of a trial named in KPAM2_INJECT_FAULT: fails at its first step (see runner.h).
+class FaultInjectingAgent : public Agent {
+ public:
+  FaultInjectingAgent(std::unique_ptr<Agent> agent, InjectedFault fault) : agent_(std::move(agent)), fault_(fault) {}
+  AgentOutput Step(const AgentInput& input) override {
+    switch (fault_) {
+      case InjectedFault::kSegv:
+        std::signal(SIGSEGV, SIG_DFL);  // past any handler (a sanitizer's): the process dies of SIGSEGV
+        std::raise(SIGSEGV);
+        break;
+      case InjectedFault::kAbort:
+        std::abort();
+      case InjectedFault::kKill:
+        std::raise(SIGKILL);
+        break;
+      case InjectedFault::kThrow:
+        throw std::runtime_error("fault injected by KPAM2_INJECT_FAULT");
+    }
+    return agent_->Step(input);
+  }
+
+ private:
+  std::unique_ptr<Agent> agent_;
+  InjectedFault fault_;
+};
+
+// The part of a trial's record that comes from its draws alone (before it runs).
+TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::string& method, const TrialDraws& d) {
   TrialRecord r;
   r.trial = d.index;
   r.id = method + "/" + std::to_string(d.index);
@@ -93,6 +126,16 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   r.peg_keypoint_error_rad = Angle(d.peg_error);
   r.hole_keypoint_error_m = d.hole_error.translation().norm();
   r.hole_keypoint_error_rad = Angle(d.hole_error);
+  return r;
+}
+
+// One trial of `method` on the draws `d`: builds the setup from the draws (truth for the world,
+// truth × detection error for perception), runs it and fills the record. Never throws for a
+// failure inside the trial: that becomes Failure::kError with the message. `fault`: the agent
+// fails at its first step (KPAM2_INJECT_FAULT).
+TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const std::string& method,
+                        const TrialDraws& d, const FrameHook& hook, const InjectedFault* fault, double* physics_s) {
+  TrialRecord r = DrawnRecord(s, inst, method, d);
 
   PegHoleTrialSetup setup;
   setup.peg = &inst.peg;
@@ -115,6 +158,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   setup.sensor_seed = d.sensor_seed;
   try {
     std::unique_ptr<Agent> agent = MakeAgent(method, s);
+    if (fault) agent = std::make_unique<FaultInjectingAgent>(std::move(agent), *fault);
     const PegHoleOutcome out = RunPegHoleTrial(robot, setup, *agent, hook);
     r.success = out.success;
     r.failure = out.failure;
@@ -134,7 +178,266 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   return r;
 }
 
+// A finished trial, as it goes into the result files.
+struct TrialOutput {
+  TrialRecord record;
+  std::string line;       // its trials.jsonl line (no newline)
+  std::string time_line;  // its timing.jsonl line (no newline)
+};
+
+std::string TimingLine(const std::string& id, double wall_s, const double* physics_s) {
+  char line[240];
+  if (physics_s) {
+    std::snprintf(line, sizeof line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": %.4f}", id.c_str(), wall_s,
+                  *physics_s);
+  } else {
+    std::snprintf(line, sizeof line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": null}", id.c_str(), wall_s);
+  }
+  return line;
+}
+
+// What every job needs, shared by the worker threads or inherited by the child processes.
+struct JobContext {
+  const Scenario* scenario = nullptr;
+  const std::vector<InstancePair>* instances = nullptr;
+  const RobotModel* robot = nullptr;
+  std::string render_dir;
+  std::map<std::string, InjectedFault> faults;  // by trial id
+};
+
+// Runs one job (renders included) and times it.
+TrialOutput RunJob(const JobContext& c, const Job& job) {
+  const Scenario& s = *c.scenario;
+  TrialRenderer renderer(c.render_dir);
+  FrameHook hook;
+  const TrialDraws d = DrawTrial(s, job.index);
+  if (job.index < s.renders) {
+    Isometry3 X_WH = Isometry3::Identity();
+    X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
+    hook = renderer.Hook(job.method + "_" + std::to_string(job.index), X_WH);
+  }
+  const auto fault = c.faults.find(job.id());
+  double physics_s = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  TrialOutput out;
+  out.record = RunOneTrial(s, (*c.instances)[d.instance], *c.robot, job.method, d, hook,
+                           fault == c.faults.end() ? nullptr : &fault->second, &physics_s);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.line = ToJsonLine(out.record);
+  out.time_line = TimingLine(out.record.id, wall_s, &physics_s);
+  return out;
+}
+
+// --- Isolation: one child process per trial. ---
+//
+// The child runs the job exactly as a worker thread would and writes to its pipe either
+// "R\n<trials.jsonl line>\n<timing.jsonl line>\n" or, when something outside the trial failed (the
+// threaded run would stop with that error), "E\n<message>"; then _exit(0). Anything else — a
+// signal, another exit status, a message cut short — is a crash of that trial.
+
+// "SIGSEGV (signal 11)": fixed text, so that a crash record is the same on every machine.
+std::string SignalText(int sig) {
+  static const std::pair<int, const char*> kNames[] = {
+      {SIGSEGV, "SIGSEGV"}, {SIGABRT, "SIGABRT"}, {SIGKILL, "SIGKILL"}, {SIGBUS, "SIGBUS"}, {SIGFPE, "SIGFPE"},
+      {SIGILL, "SIGILL"},   {SIGTERM, "SIGTERM"}, {SIGINT, "SIGINT"},   {SIGPIPE, "SIGPIPE"}, {SIGTRAP, "SIGTRAP"},
+      {SIGXCPU, "SIGXCPU"}, {SIGSYS, "SIGSYS"}};
+  for (const auto& [number, name] : kNames) {
+    if (number == sig) return std::string(name) + " (signal " + std::to_string(sig) + ")";
+  }
+  return "signal " + std::to_string(sig);
+}
+
+void WriteAll(int fd, const std::string& text) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) ::_exit(4);  // the parent is gone or the pipe broke: nothing to report to
+    done += static_cast<size_t>(n);
+  }
+}
+
+struct Child {
+  pid_t pid = -1;
+  int fd = -1;  // read end of the child's pipe; -1 once it reached end of file
+  const Job* job = nullptr;
+  std::string data;
+  std::chrono::steady_clock::time_point start;
+};
+
+// Forks the child that runs `job`. Called from a single-threaded parent only.
+Child StartChild(const JobContext& c, const Job& job) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::system_error(errno, std::generic_category(), "kpam2 run --isolate: pipe");
+  std::fflush(nullptr);  // the child must not inherit (and later emit) buffered output of the parent
+  const pid_t parent = ::getpid();
+  Child child;
+  child.start = std::chrono::steady_clock::now();
+  child.pid = ::fork();
+  if (child.pid < 0) {
+    const int e = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw std::system_error(e, std::generic_category(), "kpam2 run --isolate: fork");
+  }
+  if (child.pid == 0) {
+    ::close(fds[0]);
+    // Interrupts are the parent's business (it stops taking trials; this one finishes); if the
+    // parent dies, so does the child.
+    std::signal(SIGINT, SIG_IGN);
+    std::signal(SIGTERM, SIG_IGN);
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(5);
+    std::string message;
+    try {
+      const TrialOutput out = RunJob(c, job);
+      message = "R\n" + out.line + "\n" + out.time_line + "\n";
+    } catch (const std::exception& e) {
+      message = std::string("E\n") + e.what();
+    }
+    WriteAll(fds[1], message);
+    std::fflush(nullptr);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  child.fd = fds[0];
+  child.job = &job;
+  return child;
+}
+
+// Reads what is available; closes the pipe at end of file.
+void ReadChild(Child* child) {
+  char buffer[4096];
+  const ssize_t n = ::read(child->fd, buffer, sizeof buffer);
+  if (n > 0) {
+    child->data.append(buffer, static_cast<size_t>(n));
+  } else if (n == 0 || errno != EINTR) {
+    ::close(child->fd);
+    child->fd = -1;
+  }
+}
+
+int ReapChild(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) throw std::system_error(errno, std::generic_category(), "kpam2 run --isolate: waitpid");
+  }
+  return status;
+}
+
+// The outcome of a child that has closed its pipe and been reaped. Throws what the child reported
+// with "E".
+TrialOutput FinishChild(const JobContext& c, const Child& child, int status, const std::string& trials_path) {
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - child.start).count();
+  const bool exited_cleanly = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  if (exited_cleanly && child.data.rfind("E\n", 0) == 0) throw std::runtime_error(child.data.substr(2));
+  if (exited_cleanly && child.data.rfind("R\n", 0) == 0) {
+    const size_t a = child.data.find('\n', 2);
+    const size_t b = a == std::string::npos ? a : child.data.find('\n', a + 1);
+    if (b != std::string::npos && b + 1 == child.data.size()) {
+      TrialOutput out;
+      out.line = child.data.substr(2, a - 2);
+      out.time_line = child.data.substr(a + 1, b - a - 1);
+      out.record = FromJsonLine(out.line, trials_path, 0);
+      return out;
+    }
+  }
+  std::string what;
+  if (WIFSIGNALED(status)) {
+    what = "the trial's process was killed by " + SignalText(WTERMSIG(status));
+  } else if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+    what = "the trial's process exited with status " + std::to_string(WEXITSTATUS(status));
+  } else {
+    what = "the trial's process exited without a complete result";
+  }
+  const Scenario& s = *c.scenario;
+  const TrialDraws d = DrawTrial(s, child.job->index);
+  TrialOutput out;
+  out.record = DrawnRecord(s, (*c.instances)[d.instance], child.job->method, d);
+  out.record.success = false;
+  out.record.failure = Failure::kCrash;
+  out.record.failure_detail = what;
+  out.line = ToJsonLine(out.record);
+  out.time_line = TimingLine(out.record.id, wall_s, nullptr);
+  return out;
+}
+
+// Runs `pending` in child processes, at most `processes` at a time, handing each finished trial to
+// `done` in the order they finish. Stops starting children when `stopping` says so and returns once
+// those running are done. On an error, kills and reaps the children still running, then rethrows.
+void RunIsolated(const JobContext& c, const std::vector<const Job*>& pending, int processes,
+                 const std::function<bool()>& stopping, const std::function<void(const TrialOutput&)>& done,
+                 const std::function<void()>& refresh, const std::string& trials_path) {
+  std::vector<Child> running;
+  size_t next = 0;
+  try {
+    while (true) {
+      while (!stopping() && next < pending.size() && static_cast<int>(running.size()) < processes) {
+        running.push_back(StartChild(c, *pending[next++]));
+      }
+      if (running.empty()) break;
+      std::vector<pollfd> fds;
+      for (const Child& ch : running) fds.push_back({ch.fd, POLLIN, 0});
+      const int ready = ::poll(fds.data(), fds.size(), 250);
+      if (ready < 0 && errno != EINTR) throw std::system_error(errno, std::generic_category(), "kpam2 run --isolate: poll");
+      for (size_t i = 0; ready > 0 && i < running.size(); ++i) {
+        if (fds[i].revents != 0) ReadChild(&running[i]);
+      }
+      for (size_t i = 0; i < running.size();) {
+        if (running[i].fd >= 0) {
+          ++i;
+          continue;
+        }
+        const Child child = running[i];
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
+        done(FinishChild(c, child, ReapChild(child.pid), trials_path));
+      }
+      refresh();
+    }
+  } catch (...) {
+    for (Child& ch : running) {
+      ::kill(ch.pid, SIGKILL);
+      if (ch.fd >= 0) ::close(ch.fd);
+      int status = 0;
+      while (::waitpid(ch.pid, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
+    throw;
+  }
+}
+
 }  // namespace
+
+std::map<std::string, InjectedFault> ParseInjectedFaults(const char* value) {
+  std::map<std::string, InjectedFault> faults;
+  if (value == nullptr) return faults;
+  const std::string text = value;
+  const auto bad = [&](const std::string& why) {
+    return InputError("KPAM2_INJECT_FAULT", "", "expected TRIAL_ID:KIND[,TRIAL_ID:KIND…] with KIND one of segv, abort, kill, "
+                                              "throw (a test-only variable); " + why + " in \"" + text + "\"");
+  };
+  size_t begin = 0;
+  while (begin < text.size()) {
+    const size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, comma - begin);
+    begin = comma + 1;
+    const size_t colon = item.rfind(':');
+    if (colon == std::string::npos || colon == 0) throw bad("no TRIAL_ID:KIND at \"" + item + "\"");
+    const std::string id = item.substr(0, colon), kind = item.substr(colon + 1);
+    static const std::pair<const char*, InjectedFault> kKinds[] = {
+        {"segv", InjectedFault::kSegv}, {"abort", InjectedFault::kAbort}, {"kill", InjectedFault::kKill},
+        {"throw", InjectedFault::kThrow}};
+    bool known = false;
+    for (const auto& [name, fault] : kKinds) {
+      if (kind == name) {
+        faults[id] = fault;
+        known = true;
+      }
+    }
+    if (!known) throw bad("unknown kind \"" + kind + "\"");
+  }
+  return faults;
+}
 
 std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario) {
   if (method == "closed_loop") {
@@ -149,6 +452,8 @@ std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scen
 }
 
 RunResult RunScenario(const Scenario& s, const RunOptions& o) {
+  JobContext context;
+  context.faults = ParseInjectedFaults(std::getenv("KPAM2_INJECT_FAULT"));  // before anything is written
   const std::vector<Job> jobs = ShardJobs(ListJobs(s.methods), o.shard);
   fs::create_directories(o.out_dir);
   const DirectoryLock lock(o.out_dir);
@@ -165,8 +470,11 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   std::vector<InstancePair> instances;
   for (const auto& spec : s.instances) instances.push_back(BuildInstance(s, spec, objects_out));
   const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
-  const std::string render_dir = o.out_dir + "/renders";
-  fs::create_directories(render_dir);
+  context.scenario = &s;
+  context.instances = &instances;
+  context.robot = &robot;
+  context.render_dir = o.out_dir + "/renders";
+  fs::create_directories(context.render_dir);
 
   AppendOnlyFile trials(trials_path);
   AppendOnlyFile timing(o.out_dir + "/timing.jsonl");
@@ -178,66 +486,63 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   std::atomic<bool> failed{false};
   std::atomic<size_t> next_job{0};
   const auto stopping = [&]() { return failed.load() || (o.stop != nullptr && o.stop->load() > 0); };
-
-  auto worker = [&]() {
-    try {
-      while (!stopping()) {
-        const size_t k = next_job++;
-        if (k >= pending.size()) break;
-        const Job& job = *pending[k];
-        TrialRenderer renderer(render_dir);
-        FrameHook hook;
-        const TrialDraws d = DrawTrial(s, job.index);
-        if (job.index < s.renders) {
-          Isometry3 X_WH = Isometry3::Identity();
-          X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-          hook = renderer.Hook(job.method + "_" + std::to_string(job.index), X_WH);
-        }
-        double physics_s = 0;
-        const auto t0 = std::chrono::steady_clock::now();
-        const TrialRecord record = RunOneTrial(s, instances[d.instance], robot, job.method, d, hook, &physics_s);
-        const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const std::string line = ToJsonLine(record);
-        char time_line[240];
-        std::snprintf(time_line, sizeof time_line, "{\"id\": \"%s\", \"wall_s\": %.4f, \"physics_wall_s\": %.4f}",
-                      record.id.c_str(), wall_s, physics_s);
-        std::lock_guard<std::mutex> guard(mutex);
-        trials.Append(line + "\n", true);  // whole line, on disk before the trial counts as done
-        timing.Append(std::string(time_line) + "\n", false);
-        prev.trial_lines[record.id] = line;
-        prev.timing_lines[record.id] = time_line;
-        progress.TrialDone(record);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> guard(mutex);
-      if (!error) error = std::current_exception();
-      failed = true;
-    }
+  // A finished trial, from a worker thread (holding `mutex`) or from the isolating parent.
+  const auto record = [&](const TrialOutput& out) {
+    trials.Append(out.line + "\n", true);  // whole line, on disk before the trial counts as done
+    timing.Append(out.time_line + "\n", false);
+    prev.trial_lines[out.record.id] = out.line;
+    prev.timing_lines[out.record.id] = out.time_line;
+    progress.TrialDone(out.record);
   };
 
-  const int threads = std::max(1, std::min<int>(o.threads, static_cast<int>(pending.size())));
-  progress.Start(threads);
-  int running = threads;
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&]() {
-      worker();
-      std::lock_guard<std::mutex> guard(mutex);
-      --running;
-      finished.notify_all();
-    });
-  }
-  // This thread keeps the progress line moving until the workers are done.
-  {
-    std::unique_lock<std::mutex> guard(mutex);
-    while (running > 0) {
-      finished.wait_for(guard, std::chrono::milliseconds(250));
-      guard.unlock();
-      progress.Refresh();
-      guard.lock();
+  const int workers = std::max(1, std::min<int>(o.threads, static_cast<int>(pending.size())));
+  if (o.isolate) {
+    // No worker threads: this (single-threaded) process forks one child per trial.
+    progress.Start(workers, true);
+    try {
+      RunIsolated(context, pending, workers, stopping, record, [&]() { progress.Refresh(); }, trials_path);
+    } catch (...) {
+      error = std::current_exception();
     }
+  } else {
+    auto worker = [&]() {
+      try {
+        while (!stopping()) {
+          const size_t k = next_job++;
+          if (k >= pending.size()) break;
+          const TrialOutput out = RunJob(context, *pending[k]);
+          std::lock_guard<std::mutex> guard(mutex);
+          record(out);
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> guard(mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    };
+    progress.Start(workers);
+    int running = workers;
+    std::vector<std::thread> pool;
+    for (int t = 0; t < workers; ++t) {
+      pool.emplace_back([&]() {
+        worker();
+        std::lock_guard<std::mutex> guard(mutex);
+        --running;
+        finished.notify_all();
+      });
+    }
+    // This thread keeps the progress line moving until the workers are done.
+    {
+      std::unique_lock<std::mutex> guard(mutex);
+      while (running > 0) {
+        finished.wait_for(guard, std::chrono::milliseconds(250));
+        guard.unlock();
+        progress.Refresh();
+        guard.lock();
+      }
+    }
+    for (auto& t : pool) t.join();
   }
-  for (auto& t : pool) t.join();
 
   RunResult result;
   result.total = static_cast<int>(jobs.size());

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,11 @@ struct RunOptions {
   std::string out_dir;        // created; holds trials.jsonl, timing.jsonl, tables, renders, objects
   bool progress = true;       // progress on stderr (a self-updating line on a terminal)
   int threads = 1;            // trials in parallel, one Bullet world each; results identical to 1
+  // Each trial in a child process (fork), up to `threads` at a time, instead of worker threads: a
+  // trial whose process dies (a signal such as SIGSEGV, SIGABRT or the OOM killer's SIGKILL, or a
+  // non-zero exit) is recorded as Failure::kCrash with the signal in failure_detail, and the sweep
+  // goes on. Every other record is byte-identical to a run without isolation.
+  bool isolate = false;
   Shard shard;                // run only this slice of the job list (ShardJobs)
   // When out_dir already holds trials.jsonl: refuse (InputError), resume or overwrite.
   ExistingResults existing = ExistingResults::kRefuse;
@@ -44,6 +50,17 @@ struct RunResult {
 // canonical order. When every trial is done it writes the tables (table.md/.csv/.tex) from
 // trials.jsonl as written; renders (renders/*.png) are written by the trials that make them. An
 // interrupted run writes no tables. Throws InputError for a refused output directory.
+//
+// Fault injection, for tests only: the environment variable KPAM2_INJECT_FAULT, a comma-separated
+// list of TRIAL_ID:KIND (e.g. "closed_loop/3:segv,open_loop/0:throw"), makes the agent of each named
+// trial fail at its first step: `segv` (the process dies of SIGSEGV), `abort` (SIGABRT), `kill`
+// (SIGKILL, as from the OOM killer) or `throw` (a std::runtime_error). A malformed value is an
+// InputError naming the variable.
 RunResult RunScenario(const Scenario& scenario, const RunOptions& options);
+
+// The faults KPAM2_INJECT_FAULT asks for (see RunScenario), by trial id; `value` is the variable's
+// value (null or empty: none). Throws InputError on a malformed value.
+enum class InjectedFault { kSegv, kAbort, kKill, kThrow };
+std::map<std::string, InjectedFault> ParseInjectedFaults(const char* value);
 
 }  // namespace kpam2::experiment

@@ -33,6 +33,7 @@ constexpr FailureName kFailureNames[] = {
     {Failure::kJointLimit, "joint_limit"},
     {Failure::kSimDiverged, "sim_diverged"},
     {Failure::kError, "error"},
+    {Failure::kCrash, "crash"},
 };
 
 // Appends "key": value pairs in call order; one line, no spaces.

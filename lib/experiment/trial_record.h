@@ -21,7 +21,8 @@ enum class Failure {
   kTimeout,               // time limit reached while still making progress
   kJointLimit,            // the arm reached a joint limit
   kSimDiverged,           // the physics became non-finite or exploded
-  kError,                 // an exception inside a method
+  kError,                 // an exception inside a method (or its trial's setup)
+  kCrash,                 // the trial's process died (kpam2 run --isolate): signal or exit status in failure_detail
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument

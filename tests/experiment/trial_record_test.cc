@@ -42,11 +42,12 @@ TrialRecord SampleRecord() {
 TEST(Failure, NamesRoundTrip) {
   const Failure all[] = {Failure::kNone,       Failure::kJam,     Failure::kNoOverlap,  Failure::kCollisionWithFixture,
                          Failure::kForceLimit, Failure::kTimeout, Failure::kJointLimit, Failure::kSimDiverged,
-                         Failure::kError};
+                         Failure::kError,      Failure::kCrash};
   for (Failure f : all) EXPECT_EQ(FailureFromString(ToString(f)), f) << ToString(f);
   EXPECT_EQ(ToString(Failure::kCollisionWithFixture), "collision_with_fixture");
   EXPECT_EQ(ToString(Failure::kNoOverlap), "no_overlap");
   EXPECT_EQ(ToString(Failure::kSimDiverged), "sim_diverged");
+  EXPECT_EQ(ToString(Failure::kCrash), "crash");
   EXPECT_THROW(FailureFromString("wedged"), std::invalid_argument);
 }
 
