@@ -42,11 +42,12 @@ TrialRecord SampleRecord() {
 TEST(Failure, NamesRoundTrip) {
   const Failure all[] = {Failure::kNone,       Failure::kJam,     Failure::kNoOverlap,  Failure::kCollisionWithFixture,
                          Failure::kForceLimit, Failure::kTimeout, Failure::kJointLimit, Failure::kSimDiverged,
-                         Failure::kError};
+                         Failure::kError,      Failure::kCrash};
   for (Failure f : all) EXPECT_EQ(FailureFromString(ToString(f)), f) << ToString(f);
   EXPECT_EQ(ToString(Failure::kCollisionWithFixture), "collision_with_fixture");
   EXPECT_EQ(ToString(Failure::kNoOverlap), "no_overlap");
   EXPECT_EQ(ToString(Failure::kSimDiverged), "sim_diverged");
+  EXPECT_EQ(ToString(Failure::kCrash), "crash");
   EXPECT_THROW(FailureFromString("wedged"), std::invalid_argument);
 }
 
@@ -141,6 +142,15 @@ TEST(TrialRecord, MalformedLinesNameFileLineAndField) {
                   "expected a number or null");
   ExpectLineError(Replace(good, R"("sim_time_s")", R"("wall_time_s":1,"sim_time_s")"), "line 12, /wall_time_s",
                   "unknown key");
+  // A number beyond double is a parse problem of its own in nlohmann::json (out_of_range).
+  ExpectLineError(Replace(good, R"("peak_force_N":31.416)", R"("peak_force_N":1e400)"), "line 12", "number overflow");
+  ExpectLineError(Replace(good, R"("trial":7)", R"("trial":-7)"), "line 12, /trial", "non-negative integer");
+  ExpectLineError(Replace(good, R"("trial":7)", R"("trial":7.5)"), "line 12, /trial", "non-negative integer");
+  ExpectLineError(Replace(good, R"("trial":7)", R"("trial":99999999999)"), "line 12, /trial", "non-negative integer");
+  ExpectLineError(Replace(good, R"("seed":18446744073709551615)", R"("seed":-1)"), "line 12, /seed", "integer in");
+  ExpectLineError(Replace(good, R"("id":"closed_loop/7")", R"("id":7)"), "line 12, /id", "expected a string");
+  ExpectLineError(Replace(good, R"("instance_tuned_on":true)", R"("instance_tuned_on":null)"),
+                  "line 12, /instance_tuned_on", "true or false");
 }
 
 }  // namespace
