@@ -50,3 +50,10 @@ add_library(kpam2_experiment STATIC
 )
 target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz)
+
+# Rigid registration for the 6-DOF-pose baseline (Kabsch, mesh sampling, point-to-plane ICP).
+# Deliberately not on kpam2_core: Eigen and the header-only nanoflann only, so it builds in seconds.
+find_package(nanoflann REQUIRED)
+add_library(kpam2_registration STATIC perception/registration.cc)
+target_include_directories(kpam2_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_registration PUBLIC Eigen3::Eigen PRIVATE nanoflann::nanoflann)

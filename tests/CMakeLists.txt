@@ -40,3 +40,9 @@ add_test(NAME bad_input_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_t
 # Tests that start the kpam2 binary hundreds of times: run by .ci/run (ctest -L slow), not by
 # scripts/test.sh, which keeps the quick-start test command short.
 set_tests_properties(schema_test bad_input_test PROPERTIES LABELS slow)
+
+# Registration (ICP baseline): only the small kpam2_registration library.
+add_executable(registration_test perception/registration_test.cc)
+target_include_directories(registration_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(registration_test PRIVATE kpam2_registration GTest::gtest_main)
+gtest_discover_tests(registration_test DISCOVERY_TIMEOUT 60)
