@@ -49,7 +49,7 @@ add_library(kpam2_experiment STATIC
   experiment/merge.cc
 )
 target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz)
+target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz kpam2_pose)
 
 # Rigid registration for the 6-DOF-pose baseline (Kabsch, mesh sampling, point-to-plane ICP).
 # Deliberately not on kpam2_core: Eigen and the header-only nanoflann only, so it builds in seconds.
@@ -57,3 +57,10 @@ find_package(nanoflann REQUIRED)
 add_library(kpam2_registration STATIC perception/registration.cc)
 target_include_directories(kpam2_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_registration PUBLIC Eigen3::Eigen PRIVATE nanoflann::nanoflann)
+
+# The 6-DOF-pose baseline's perception: the depth camera's noise model and point clouds, and the
+# template registered to them (renders the World, so it sits on kpam2_viz).
+add_library(kpam2_pose STATIC perception/depth_camera.cc perception/pose_estimator.cc)
+target_include_directories(kpam2_pose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_pose PUBLIC kpam2_viz kpam2_objects kpam2_registration)
+

@@ -48,3 +48,7 @@ add_executable(registration_test perception/registration_test.cc)
 target_include_directories(registration_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(registration_test PRIVATE kpam2_registration GTest::gtest_main)
 gtest_discover_tests(registration_test DISCOVERY_TIMEOUT 60)
+
+add_executable(pose_test perception/depth_camera_test.cc)
+target_link_libraries(pose_test PRIVATE kpam2_pose GTest::gtest_main)
+gtest_discover_tests(pose_test DISCOVERY_TIMEOUT 60)

@@ -110,6 +110,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
                                const FrameHook& hook) {
   KPAM2_DEMAND(s.peg && s.hole, "trial setup without objects");
   PegHoleOutcome out;
+  out.X_GK_used = s.X_GK_est;
   using Clock = std::chrono::steady_clock;
   const auto trial_start = Clock::now();
   sim::World world(robot, Isometry3::Identity(), s.sim);
@@ -132,14 +133,36 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   seed[3] = -1.6;
   seed[5] = 1.0;
   seed[0] = std::atan2(X_WK_start.translation().y(), X_WK_start.translation().x());
-  const IkResult ik = SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link),
-                                             s.X_GK_est, X_WK_start, seed, 400);
+  Isometry3 X_GK_est = s.X_GK_est;
+  IkResult ik = SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK_est,
+                                       X_WK_start, seed, 400);
   if (!ik.converged) {
     out.failure = Failure::kJointLimit;
     out.detail = "no start configuration within the joint limits";
     return out;
   }
   world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
+  if (s.estimate_grasped) {
+    // The method looks at the grasped peg from here and acts on its own estimate: the start is
+    // solved again so that the estimated peg_end is above the perceived hole.
+    const Isometry3 X_WG = CalcLinkPoses(robot, Isometry3::Identity(), ik.q)[robot.LinkIndex(ArmFrames{}.tool_link)];
+    out.estimate = s.estimate_grasped(world, peg_link, X_WG, X_GK_est);
+    if (!out.estimate->ok) {
+      out.failure = Failure::kRegistrationFailed;
+      out.detail = out.estimate->detail;
+      return out;
+    }
+    X_GK_est = out.estimate->X_GK;
+    ik = SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK_est,
+                                X_WK_start, ik.q, 400);
+    if (!ik.converged) {
+      out.failure = Failure::kJointLimit;
+      out.detail = "no start configuration within the joint limits for the estimate";
+      return out;
+    }
+    world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
+  }
+  out.X_GK_used = X_GK_est;
   if (hook) hook(world, "first");
 
   // Payload identification, as a robot integrator does: hold still, read the wrist sensor, and
@@ -164,11 +187,11 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
     return out;
   }
   const Vector6 F_rest_S = F_sum / f_count;
-  const RobotModel controller_model = IdentifyPayload(robot, ik.q, F_rest_S, s.X_GK_est, g);
+  const RobotModel controller_model = IdentifyPayload(robot, ik.q, F_rest_S, X_GK_est, g);
 
-  const KinematicKeypointTracker perception(tool, sensor, "peg_end", s.X_GK_est, {{"hole_top", s.X_WH_est}});
+  const KinematicKeypointTracker perception(tool, sensor, "peg_end", X_GK_est, {{"hole_top", s.X_WH_est}});
   const TorqueController controller(s.controller);
-  const AttachedFrame K{tool, s.X_GK_est};
+  const AttachedFrame K{tool, X_GK_est};
   const Isometry3 X_NW = s.X_WH_est.inverse();
   const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
   const std::vector<int> arm = robot.ChainPositions(tool);

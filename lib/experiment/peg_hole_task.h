@@ -7,6 +7,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "agent/agent.h"
@@ -17,6 +18,20 @@
 #include "sim/world.h"
 
 namespace kpam2::experiment {
+
+// What a method's perception of the grasped keypoint returns when it looks at the scene (the pose
+// baseline: images and registration) instead of taking the keypoint detection as it is.
+struct GraspedEstimate {
+  bool ok = false;
+  std::string detail;                      // why there is no estimate
+  Isometry3 X_GK = Isometry3::Identity();  // the keypoint the method acts on
+  double fitness = 0, rmse_m = 0;          // of the registration
+  int points = 0;                          // observed points it used
+};
+// Called once with the world at the start configuration of the detection, the grasped object's
+// robot link, the gripper pose from kinematics and the detected keypoint; never sees the truth.
+using GraspedEstimator = std::function<GraspedEstimate(const sim::World& world, int object_link, const Isometry3& X_WG,
+                                                       const Isometry3& X_GK_detected)>;
 
 struct PegHoleTrialSetup {
   const objects::ObjectInstance* peg = nullptr;
@@ -37,6 +52,8 @@ struct PegHoleTrialSetup {
   // Called after every control step with the world and the agent's output (for traces; the
   // agent never sees what the hook sees).
   std::function<void(const sim::World& world, const AgentOutput& output)> on_step;
+  // Empty: the method acts on the detection X_GK_est. Set: on what this returns.
+  GraspedEstimator estimate_grasped;
 };
 
 // What the task measured; the runner adds ids and draws to make a TrialRecord.
@@ -50,6 +67,8 @@ struct PegHoleOutcome {
   double peak_penetration_m = 0;
   double sim_time_s = 0;
   std::string last_phase;
+  Isometry3 X_GK_used = Isometry3::Identity();  // the peg_end estimate the method acted on
+  std::optional<GraspedEstimate> estimate;        // when the setup had an estimator
   // Wall-clock time spent inside World::Step and in the whole trial (s): for timing.jsonl and the
   // harness-overhead benchmark, never for trials.jsonl.
   double physics_wall_s = 0;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
@@ -26,6 +27,7 @@
 #include "common/error.h"
 #include "experiment/draws.h"
 #include "experiment/peg_hole_task.h"
+#include "perception/pose_estimator.h"
 #include "experiment/progress.h"
 #include "experiment/sweep.h"
 #include "experiment/tables.h"
@@ -134,7 +136,8 @@ TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::
 // failure inside the trial: that becomes Failure::kError with the message. `fault`: the agent
 // fails at its first step (KPAM2_INJECT_FAULT).
 TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const std::string& method,
-                        const TrialDraws& d, const FrameHook& hook, const InjectedFault* fault, double* physics_s) {
+                        const PoseKeypointEstimator* estimator, const TrialDraws& d, const FrameHook& hook,
+                        const InjectedFault* fault, double* physics_s) {
   TrialRecord r = DrawnRecord(s, inst, method, d);
 
   PegHoleTrialSetup setup;
@@ -156,6 +159,21 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   setup.clearance_m = s.hole.clearance_m;
   setup.sim = s.sim;
   setup.sensor_seed = d.sensor_seed;
+  if (estimator) {
+    const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
+    setup.estimate_grasped = [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
+                                                      const Isometry3& X_GK_detected) {
+      const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
+      GraspedEstimate e;
+      e.ok = p.ok;
+      e.detail = p.detail;
+      e.X_GK = p.X_GK;
+      e.fitness = p.fitness;
+      e.rmse_m = p.rmse_m;
+      e.points = p.cloud_points;
+      return e;
+    };
+  }
   try {
     std::unique_ptr<Agent> agent = MakeAgent(method, s);
     if (fault) agent = std::make_unique<FaultInjectingAgent>(std::move(agent), *fault);
@@ -169,6 +187,18 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
     r.peak_penetration_m = out.peak_penetration_m;
     r.penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
     r.sim_time_s = out.sim_time_s;
+    if (out.estimate) {
+      r.registration_fitness = out.estimate->fitness;
+      r.registration_rmse_m = out.estimate->rmse_m;
+      r.registration_points = out.estimate->points;
+    }
+    if (out.estimate && !out.estimate->ok) {
+      r.estimate_error_m = r.estimate_error_rad = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      const Isometry3 E = X_GK_true.inverse() * out.X_GK_used;
+      r.estimate_error_m = E.translation().norm();
+      r.estimate_error_rad = Angle(E);
+    }
     *physics_s = out.physics_wall_s;
   } catch (const std::exception& e) {
     r.success = false;
@@ -201,6 +231,7 @@ struct JobContext {
   const Scenario* scenario = nullptr;
   const std::vector<InstancePair>* instances = nullptr;
   const RobotModel* robot = nullptr;
+  std::map<std::string, std::shared_ptr<const PoseKeypointEstimator>> estimators;  // by method
   std::string render_dir;
   std::map<std::string, InjectedFault> faults;  // by trial id
 };
@@ -220,7 +251,9 @@ TrialOutput RunJob(const JobContext& c, const Job& job) {
   double physics_s = 0;
   const auto t0 = std::chrono::steady_clock::now();
   TrialOutput out;
-  out.record = RunOneTrial(s, (*c.instances)[d.instance], *c.robot, job.method, d, hook,
+  const auto estimator = c.estimators.find(job.method);
+  out.record = RunOneTrial(s, (*c.instances)[d.instance], *c.robot, job.method,
+                           estimator == c.estimators.end() ? nullptr : estimator->second.get(), d, hook,
                            fault == c.faults.end() ? nullptr : &fault->second, &physics_s);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.line = ToJsonLine(out.record);
@@ -448,7 +481,29 @@ std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scen
     OpenLoopAgentParams p;
     return std::make_unique<OpenLoopAgent>(p);
   }
+  if (method == "pose_6dof") {  // the same closed-loop agent on the pose estimate
+    InsertionAgentParams p;
+    return std::make_unique<InsertionAgent>(p);
+  }
   throw InputError(scenario.source, "/methods", "unknown method '" + method + "'");
+}
+
+std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::string& method, const Scenario& s,
+                                                                  const std::string& objects_out) {
+  if (method != "pose_6dof") return nullptr;  // the keypoint methods act on the detection
+  const PoseBaselineSpec& spec = s.pose_6dof;
+  objects::PegParams params = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.template_catalog);
+  params.name = "template_" + spec.template_catalog;
+  const objects::ObjectInstance templ = objects::MakePeg(params, objects_out);
+  PoseEstimatorParams p;
+  p.width = spec.width_px;
+  p.height = spec.height_px;
+  p.fov_y_rad = spec.fov_y_rad;
+  p.distance_m = spec.distance_m;
+  p.views = spec.views;
+  p.noise = spec.noise;
+  p.template_points = spec.template_points;
+  return std::make_shared<PoseKeypointEstimator>(templ, "peg_end", p);
 }
 
 RunResult RunScenario(const Scenario& s, const RunOptions& o) {
@@ -473,6 +528,9 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   context.scenario = &s;
   context.instances = &instances;
   context.robot = &robot;
+  for (const MethodSpec& m : s.methods) {
+    if (auto e = MakeGraspedEstimator(m.name, s, objects_out)) context.estimators[m.name] = std::move(e);
+  }
   context.render_dir = o.out_dir + "/renders";
   fs::create_directories(context.render_dir);
 

@@ -14,10 +14,20 @@
 #include "experiment/sweep.h"
 #include "experiment/trial_record.h"
 
+namespace kpam2 {
+class PoseKeypointEstimator;
+}
+
 namespace kpam2::experiment {
 
 // The agent a method name stands for. Throws InputError for an unknown name.
 std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario);
+
+// The perception a method uses for the grasped keypoint instead of the detection (pose_6dof: the
+// template registered to depth images), built once per run with its files in objects_out; null
+// for the keypoint methods.
+std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::string& method, const Scenario& scenario,
+                                                                  const std::string& objects_out);
 
 struct RunOptions {
   std::string out_dir;        // created; holds trials.jsonl, timing.jsonl, tables, renders, objects

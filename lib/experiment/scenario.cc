@@ -26,10 +26,10 @@ using internal::Unit;
 const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
-    "force_limit_N", "approach_height_mm", "sim",  "renders", "kpam2"};
+    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "kpam2"};
 const std::vector<std::string> kTasks = {"peg_hole"};
-const std::vector<std::string> kMethods = {"closed_loop", "open_loop"};
-const std::vector<std::string> kMethodsNotYet = {"pose_6dof"};
+const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
+const std::vector<std::string> kMethodsNotYet = {};
 
 // Sanity bounds, in the JSON units (documented in scenarios/README.md).
 const Bounds kGraspOffsetMm{-50, 50};
@@ -329,6 +329,66 @@ void ReadPerception(FieldReader& r, const Json& root, PerceptionSpec* p) {
   ReadNoise(r, j, "/perception", "fixture", &p->fixture);
 }
 
+void ReadPoseBaseline(FieldReader& r, const Json& root, Catalog& catalog, PoseBaselineSpec* p) {
+  if (!root.contains("pose_6dof")) return;
+  const Json& j = root.at("pose_6dof");
+  if (!r.Object(j, "/pose_6dof", {"template", "template_points", "camera", "depth_noise"})) return;
+  if (j.contains("template")) {
+    r.String(j, "/pose_6dof", "template", true, &p->template_catalog);
+    std::string problem;
+    const auto* names = catalog.Names(&problem);
+    if (!names) {
+      r.Error("/pose_6dof/template", "cannot read the object catalog in " + catalog.dir() + ": " + problem);
+    } else if (!p->template_catalog.empty() && !Contains(*names, p->template_catalog)) {
+      r.Error("/pose_6dof/template",
+              "unknown catalog peg \"" + p->template_catalog + "\"; expected one of: " + Join(*names));
+    }
+  }
+  r.Integer(j, "/pose_6dof", "template_points", 1000, 200000, &p->template_points);
+  if (j.contains("camera")) {
+    const Json& c = j.at("camera");
+    const std::string ptr = "/pose_6dof/camera";
+    if (r.Object(c, ptr, {"width_px", "height_px", "fov_y_deg", "distance_mm", "views"})) {
+      r.Integer(c, ptr, "width_px", 64, 4096, &p->width_px);
+      r.Integer(c, ptr, "height_px", 64, 4096, &p->height_px);
+      r.Number(c, ptr, "fov_y_deg", Unit::kDeg, Bounds{10, 120}, &p->fov_y_rad);
+      r.Number(c, ptr, "distance_mm", Unit::kMm, Bounds{100, 2000}, &p->distance_m);
+      if (c.contains("views")) {
+        const Json& v = c.at("views");
+        if (!v.is_array() || v.empty() || v.size() > 8) {
+          r.Error(ptr + "/views", "expected an array of 1 to 8 views {azimuth_deg, elevation_deg}, got " + internal::Excerpt(v));
+        } else {
+          p->views.clear();
+          for (size_t i = 0; i < v.size(); ++i) {
+            const std::string vp = Child(ptr + "/views", i);
+            CameraView view;
+            if (r.Object(v[i], vp, {"azimuth_deg", "elevation_deg"})) {
+              r.Number(v[i], vp, "azimuth_deg", Unit::kDeg, Bounds{-180, 180}, &view.azimuth_rad);
+              r.Number(v[i], vp, "elevation_deg", Unit::kDeg, Bounds{-89, 89}, &view.elevation_rad);
+            }
+            p->views.push_back(view);
+          }
+        }
+      }
+    }
+  }
+  if (j.contains("depth_noise")) {
+    const Json& n = j.at("depth_noise");
+    const std::string ptr = "/pose_6dof/depth_noise";
+    if (r.Object(n, ptr, {"axial_sigma_at_1m_mm", "lateral_sigma_px", "baseline_mm", "disparity_step_px", "edge_jump_mm",
+                          "edge_dropout_px", "grazing_dropout_deg"})) {
+      DepthNoiseParams& d = p->noise;
+      r.Number(n, ptr, "axial_sigma_at_1m_mm", Unit::kMm, Bounds{0, 50}, &d.axial_sigma_at_1m_m);
+      r.Number(n, ptr, "lateral_sigma_px", Unit::kSi, Bounds{0, 5}, &d.lateral_sigma_px);
+      r.Number(n, ptr, "baseline_mm", Unit::kMm, Bounds{0, 500}, &d.baseline_m);
+      r.Number(n, ptr, "disparity_step_px", Unit::kSi, Bounds{0, 2}, &d.disparity_step_px);
+      r.Number(n, ptr, "edge_jump_mm", Unit::kMm, Bounds{0, 100}, &d.edge_jump_m);
+      r.Integer(n, ptr, "edge_dropout_px", 0, 10, &d.edge_dropout_px);
+      r.Number(n, ptr, "grazing_dropout_deg", Unit::kDeg, Bounds{0, 90}, &d.grazing_dropout_rad);
+    }
+  }
+}
+
 void ReadHole(FieldReader& r, const Json& root, objects::HoleParams* h) {
   if (!root.contains("hole")) return;
   const Json& j = root.at("hole");
@@ -451,6 +511,7 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   ReadGrasp(r, root, &s.grasp);
   ReadPlacement(r, root, &s.placement);
   ReadPerception(r, root, &s.perception);
+  ReadPoseBaseline(r, root, catalog, &s.pose_6dof);
   const size_t errors_before_hole = errors.size();
   ReadHole(r, root, &s.hole);
   bool hole_clean = errors.size() == errors_before_hole;

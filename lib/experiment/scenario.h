@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "objects/peg_hole.h"
+#include "perception/camera_params.h"
 #include "sim/world.h"
 
 namespace kpam2::experiment {
@@ -64,7 +65,19 @@ struct PerceptionSpec {
   DetectionNoise fixture;  // the hole_top keypoint in the world
 };
 
-// Methods: "closed_loop", "open_loop" (and later "pose_6dof"), each with its trial count.
+// The 6-DOF-pose baseline (paper Sec. III-B): its template and its depth camera. Used only when
+// the methods include "pose_6dof".
+struct PoseBaselineSpec {
+  std::string template_catalog = "peg_square_20";  // the category's template: a catalog peg
+  int template_points = 10000;                     // points sampled on the template
+  int width_px = 640, height_px = 480;
+  double fov_y_rad = 45.0 * M_PI / 180;
+  double distance_m = 0.30;                        // camera to the grasped object
+  std::vector<CameraView> views{CameraView{}};
+  DepthNoiseParams noise;
+};
+
+// Methods: "closed_loop", "open_loop", "pose_6dof", each with its trial count.
 struct MethodSpec {
   std::string name;
   int trials = 0;
@@ -80,6 +93,7 @@ struct Scenario {
   GraspPerturbation grasp;
   Placement placement;
   PerceptionSpec perception;
+  PoseBaselineSpec pose_6dof;
   objects::HoleParams hole;
   std::vector<MethodSpec> methods;
   std::uint64_t seed = 1;

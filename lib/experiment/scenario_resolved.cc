@@ -67,6 +67,30 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   }
   j["perception"]["grasped"] = NoiseJson(s.perception.grasped);
   j["perception"]["fixture"] = NoiseJson(s.perception.fixture);
+  {
+    const PoseBaselineSpec& p = s.pose_6dof;
+    OJson& q = j["pose_6dof"];
+    q["template"] = p.template_catalog;
+    q["template_points"] = p.template_points;
+    q["camera"]["width_px"] = p.width_px;
+    q["camera"]["height_px"] = p.height_px;
+    q["camera"]["fov_y_deg"] = FromSi(p.fov_y_rad, Unit::kDeg);
+    q["camera"]["distance_mm"] = FromSi(p.distance_m, Unit::kMm);
+    q["camera"]["views"] = OJson::array();
+    for (const CameraView& v : p.views) {
+      OJson view;
+      view["azimuth_deg"] = FromSi(v.azimuth_rad, Unit::kDeg);
+      view["elevation_deg"] = FromSi(v.elevation_rad, Unit::kDeg);
+      q["camera"]["views"].push_back(view);
+    }
+    q["depth_noise"]["axial_sigma_at_1m_mm"] = FromSi(p.noise.axial_sigma_at_1m_m, Unit::kMm);
+    q["depth_noise"]["lateral_sigma_px"] = p.noise.lateral_sigma_px;
+    q["depth_noise"]["baseline_mm"] = FromSi(p.noise.baseline_m, Unit::kMm);
+    q["depth_noise"]["disparity_step_px"] = p.noise.disparity_step_px;
+    q["depth_noise"]["edge_jump_mm"] = FromSi(p.noise.edge_jump_m, Unit::kMm);
+    q["depth_noise"]["edge_dropout_px"] = p.noise.edge_dropout_px;
+    q["depth_noise"]["grazing_dropout_deg"] = FromSi(p.noise.grazing_dropout_rad, Unit::kDeg);
+  }
   j["hole"]["clearance_mm"] = FromSi(s.hole.clearance_m, Unit::kMm);
   j["hole"]["depth_mm"] = FromSi(s.hole.depth_m, Unit::kMm);
   j["hole"]["chamfer_mm"] = FromSi(s.hole.chamfer_m, Unit::kMm);

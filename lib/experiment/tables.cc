@@ -30,7 +30,8 @@ constexpr IdName kMethods[] = {{"closed_loop", "Our method (closed loop)"},
 // Every failure reason, in enum order (the CSV's reason columns).
 constexpr Failure kReasons[] = {Failure::kJam,         Failure::kNoOverlap, Failure::kCollisionWithFixture,
                                 Failure::kForceLimit,  Failure::kTimeout,   Failure::kJointLimit,
-                                Failure::kSimDiverged, Failure::kError,     Failure::kCrash};
+                                Failure::kSimDiverged, Failure::kError,     Failure::kCrash,
+                                Failure::kRegistrationFailed};
 
 // Canonical position: known ids by their table index, unknown ids after them (then by name).
 template <size_t N>

@@ -34,6 +34,7 @@ constexpr FailureName kFailureNames[] = {
     {Failure::kSimDiverged, "sim_diverged"},
     {Failure::kError, "error"},
     {Failure::kCrash, "crash"},
+    {Failure::kRegistrationFailed, "registration_failed"},
 };
 
 // Appends "key": value pairs in call order; one line, no spaces.
@@ -99,6 +100,11 @@ const std::vector<std::string> kKeys = {"id",
                                         "peg_keypoint_error_deg",
                                         "hole_keypoint_error_mm",
                                         "hole_keypoint_error_deg",
+                                        "estimate_error_mm",
+                                        "estimate_error_deg",
+                                        "registration_fitness",
+                                        "registration_rmse_mm",
+                                        "registration_points",
                                         "final_depth_mm",
                                         "final_lateral_mm",
                                         "peak_force_N",
@@ -204,6 +210,11 @@ std::string ToJsonLine(const TrialRecord& r) {
   w.Number("peg_keypoint_error_deg", r.peg_keypoint_error_rad, Unit::kDeg, kAngleDecimals);
   w.Number("hole_keypoint_error_mm", r.hole_keypoint_error_m, Unit::kMm, kLengthDecimals);
   w.Number("hole_keypoint_error_deg", r.hole_keypoint_error_rad, Unit::kDeg, kAngleDecimals);
+  w.Number("estimate_error_mm", r.estimate_error_m, Unit::kMm, kLengthDecimals);
+  w.Number("estimate_error_deg", r.estimate_error_rad, Unit::kDeg, kAngleDecimals);
+  w.Number("registration_fitness", r.registration_fitness, Unit::kSi, 4);
+  w.Number("registration_rmse_mm", r.registration_rmse_m, Unit::kMm, kLengthDecimals);
+  w.Integer("registration_points", r.registration_points);
   w.Number("final_depth_mm", r.final_depth_m, Unit::kMm, kLengthDecimals);
   w.Number("final_lateral_mm", r.final_lateral_m, Unit::kMm, kLengthDecimals);
   w.Number("peak_force_N", r.peak_force_N, Unit::kSi, kForceDecimals);
@@ -267,6 +278,13 @@ TrialRecord FromJsonLine(const std::string& line, const std::string& file, int l
   r.peg_keypoint_error_rad = in.Number("peg_keypoint_error_deg", Unit::kDeg);
   r.hole_keypoint_error_m = in.Number("hole_keypoint_error_mm", Unit::kMm);
   r.hole_keypoint_error_rad = in.Number("hole_keypoint_error_deg", Unit::kDeg);
+  // Written since the pose baseline; older files read with the detection as the estimate.
+  r.estimate_error_m = j.contains("estimate_error_mm") ? in.Number("estimate_error_mm", Unit::kMm) : r.peg_keypoint_error_m;
+  r.estimate_error_rad =
+      j.contains("estimate_error_deg") ? in.Number("estimate_error_deg", Unit::kDeg) : r.peg_keypoint_error_rad;
+  if (j.contains("registration_fitness")) r.registration_fitness = in.Number("registration_fitness", Unit::kSi);
+  if (j.contains("registration_rmse_mm")) r.registration_rmse_m = in.Number("registration_rmse_mm", Unit::kMm);
+  if (j.contains("registration_points")) r.registration_points = in.Integer("registration_points");
   r.final_depth_m = in.Number("final_depth_mm", Unit::kMm);
   r.final_lateral_m = in.Number("final_lateral_mm", Unit::kMm);
   r.peak_force_N = in.Number("peak_force_N", Unit::kSi);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@ enum class Failure {
   kSimDiverged,           // the physics became non-finite or exploded
   kError,                 // an exception inside a method (or its trial's setup)
   kCrash,                 // the trial's process died (kpam2 run --isolate): signal or exit status in failure_detail
+  kRegistrationFailed,    // the method's perception gave no estimate (pose_6dof: ICP did not converge)
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument
@@ -45,6 +47,15 @@ struct TrialRecord {
   double peg_keypoint_error_rad = 0;
   double hole_keypoint_error_m = 0;
   double hole_keypoint_error_rad = 0;
+  // The peg_end estimate the method acted on, against the truth: the detection for the keypoint
+  // methods, the template's keypoint carried by the registered pose for pose_6dof.
+  double estimate_error_m = 0;
+  double estimate_error_rad = 0;
+  // Methods that register a template (pose_6dof): fitness (fraction of observed points with a
+  // template correspondence), RMSE and the number of observed points; NaN / 0 otherwise.
+  double registration_fitness = std::numeric_limits<double>::quiet_NaN();
+  double registration_rmse_m = std::numeric_limits<double>::quiet_NaN();
+  int registration_points = 0;
   // Outcome.
   double final_depth_m = 0;       // peg_end below hole_top along the hole axis (true poses)
   double final_lateral_m = 0;     // peg_end distance from the hole axis (true poses)

@@ -69,7 +69,7 @@ check 0 "--isolate with a SIGSEGV in closed_loop/1" env KPAM2_INJECT_FAULT=close
 expect_record "$tmp/segv" closed_loop/1 crash "killed by SIGSEGV (signal 11)" "SIGSEGV"
 others_same "$tmp/ref" "$tmp/segv" closed_loop/1 "SIGSEGV"
 grep -q "1 crash |" "$tmp/segv/table.md" && ok "table.md lists the crash" || bad "table.md lacks '1 crash'"
-head -n 1 "$tmp/segv/table.csv" | grep -q ",error,crash$" && ok "table.csv has a crash column" || bad "table.csv header"
+head -n 1 "$tmp/segv/table.csv" | grep -q ",error,crash," && ok "table.csv has a crash column" || bad "table.csv header"
 grep -q '"id": "closed_loop/1"' "$tmp/segv/timing.jsonl" && ok "timing.jsonl has the crashed trial" || bad "timing.jsonl lacks closed_loop/1"
 check 0 "kpam2 table reads the crash record" "$kpam2" table "$tmp/segv"
 

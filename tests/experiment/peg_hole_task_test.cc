@@ -1,6 +1,7 @@
 // Physical facts about the peg-hole task: what the methods do is decided by the Bullet world.
 #include "experiment/peg_hole_task.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -86,7 +87,9 @@ TEST(PegHoleTask, PaperTrialTenInsertsAfterSlidingOverTheLip) {
   o.out_dir = (std::filesystem::temp_directory_path() / "kpam2_paper_trial_10").string();
   o.progress = false;
   o.existing = ExistingResults::kOverwrite;
-  o.shard = Shard{10, 65};  // job 10 of the method-major list: closed_loop/10
+  int jobs = 0;
+  for (const MethodSpec& m : scenario.methods) jobs += m.trials;
+  o.shard = Shard{10, jobs};  // job 10 of the method-major list: closed_loop/10
   const RunResult r = RunScenario(scenario, o);
   ASSERT_EQ(r.records.size(), 1u);
   const TrialRecord& t = r.records[0];
@@ -94,6 +97,39 @@ TEST(PegHoleTask, PaperTrialTenInsertsAfterSlidingOverTheLip) {
   ASSERT_EQ(t.instance, "square_10");
   EXPECT_TRUE(t.success) << ToString(t.failure) << " depth " << t.final_depth_m;
   EXPECT_FALSE(t.penetration_flag);
+}
+
+// The pose baseline registers the category template to a depth view of the peg in the hand: on
+// the template itself the keypoint it carries is as good as the detection it started from; on a
+// peg 10 mm wider and 50 mm longer the template's keypoint lands far from the true one, while the
+// keypoint detection (what closed_loop uses) does not depend on the shape at all.
+TEST(PegHoleTask, PoseBaselineKeypointErrorGrowsWithTheDifferenceFromTheTemplate) {
+  const std::string src = KPAM2_SOURCE_DIR;
+  const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/pose_small.json", src + "/objects");
+  RunOptions o;
+  o.out_dir = (std::filesystem::temp_directory_path() / "kpam2_pose_small").string();
+  o.progress = false;
+  o.existing = ExistingResults::kOverwrite;
+  o.threads = 2;
+  const RunResult r = RunScenario(scenario, o);
+  ASSERT_EQ(r.records.size(), 4u);
+  for (const TrialRecord& t : r.records) {
+    if (t.method == "closed_loop") {
+      EXPECT_EQ(t.estimate_error_m, t.peg_keypoint_error_m);  // acts on the detection
+      EXPECT_TRUE(std::isnan(t.registration_fitness));
+      continue;
+    }
+    ASSERT_EQ(t.method, "pose_6dof");
+    ASSERT_GT(t.registration_points, 500) << t.id;
+    EXPECT_GT(t.registration_fitness, 0.25) << t.id;
+    if (t.instance == "square_20") {
+      EXPECT_LT(t.estimate_error_m, 0.002) << t.id;
+      EXPECT_LT(t.estimate_error_rad, 1.0 * M_PI / 180) << t.id;
+      EXPECT_LT(t.registration_rmse_m, 0.0005) << t.id;
+    } else {
+      EXPECT_GT(t.estimate_error_m, 0.005) << t.id;  // a template keypoint, not this peg's
+    }
+  }
 }
 
 TEST(PegHoleTask, SameSetupSameOutcome) {

@@ -60,7 +60,7 @@ TEST(TrialRecord, JsonLineHasFixedKeysOrderAndPrecision) {
             R"("grasp_across_mm":-2.0000,"grasp_roll_deg":2.5000,"grasp_pitch_deg":-1.2500,"grasp_yaw_deg":0.5000,)"
             R"("placement_x_mm":550.0000,"placement_y_mm":-31.4159,"placement_yaw_deg":12.0000,)"
             R"("peg_keypoint_error_mm":0.4000,"peg_keypoint_error_deg":0.7500,"hole_keypoint_error_mm":1.2346,)"
-            R"("hole_keypoint_error_deg":0.0000,"final_depth_mm":8.7000,"final_lateral_mm":0.0000,)"
+            R"("hole_keypoint_error_deg":0.0000,"estimate_error_mm":0.0000,"estimate_error_deg":0.0000,)" R"("registration_fitness":null,"registration_rmse_mm":null,"registration_points":0,"final_depth_mm":8.7000,"final_lateral_mm":0.0000,)"
             R"("peak_force_N":31.416,"peak_penetration_mm":0.0200,"penetration_flag":false,"sim_time_s":12.3456})");
   EXPECT_EQ(line.find('\n'), std::string::npos);
 }
