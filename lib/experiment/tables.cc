@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -256,6 +258,48 @@ std::string FormatReasons(const Tally& tally) {
   return s;
 }
 
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Per instance and method, the median error of the peg_end estimate the method acted on (trials
+// without an estimate left out): where the pose baseline's template differs from the instance,
+// its error grows; the keypoint detection's does not.
+std::string EstimateErrorMarkdown(const std::vector<TrialRecord>& records, const ResultTables& t) {
+  std::map<std::pair<std::string, std::string>, std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>> e;
+  for (const TrialRecord& r : records) {
+    if (std::isnan(r.estimate_error_m) || std::isnan(r.estimate_error_rad)) continue;
+    auto& cell = e[{r.task, r.instance}][r.method];
+    cell.first.push_back(r.estimate_error_m * 1e3);
+    cell.second.push_back(r.estimate_error_rad * 180 / M_PI);
+  }
+  std::string s = "\n## Keypoint estimate error per instance\n\n";
+  s += "Median error of the peg_end estimate each method acted on, against the truth (mm / deg).\n\n";
+  s += MarkdownHeader({"Task", "Instance"}, t.methods);
+  for (const auto& row : t.instances) {
+    s += "| " + MarkdownEscape(TaskDisplayName(row.task)) + " | " + MarkdownEscape(row.instance) + " |";
+    const auto it = e.find({row.task, row.instance});
+    for (const auto& m : t.methods) {
+      const auto c = it == e.end() ? decltype(it->second)::const_iterator() : it->second.find(m);
+      if (it == e.end() || c == it->second.end() || c->second.first.empty()) {
+        s += " — |";
+        continue;
+      }
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " %.1f / %.1f |", Median(c->second.first), Median(c->second.second));
+      s += buf;
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+}  // namespace
+
 std::string FormatTableMarkdown(const std::vector<TrialRecord>& records) {
   const ResultTables t = CalcResultTables(records);
   std::string s = "## Table I: #failure/#trial (failure rate)\n\n";
@@ -291,6 +335,7 @@ std::string FormatTableMarkdown(const std::vector<TrialRecord>& records) {
     s += "| " + MarkdownEscape(TaskDisplayName(row.task)) + " | " + (row.tuned_on ? "tuned on" : "not tuned on") +
          " (" + std::to_string(n) + (n == 1 ? " instance" : " instances") + ") |" + MarkdownCells(row, t.methods, true);
   }
+  s += EstimateErrorMarkdown(records, t);
   return s;
 }
 

@@ -1,5 +1,7 @@
 #include "experiment/tables.h"
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "common/error.h"
@@ -231,6 +233,30 @@ TEST(Tables, CrashedTrialsAreFailuresWithTheirReason) {
   EXPECT_NE(csv.find(",2,0\n"), std::string::npos) << csv;  // the crash column, then registration_failed
   const std::string md = FormatTableMarkdown(records);
   EXPECT_NE(md.find("| 3/4 (75%) | 2 crash; 1 error |"), std::string::npos) << md;
+}
+
+}  // namespace
+}  // namespace kpam2::experiment
+
+namespace kpam2::experiment {
+namespace {
+
+// The estimate-error section: medians per instance and method; trials without an estimate
+// (NaN, e.g. a failed registration) are left out, a method without any reads "—".
+TEST(Tables, EstimateErrorSectionHasMediansPerInstanceAndMethod) {
+  std::vector<TrialRecord> records;
+  AddTrials(&records, "peg_hole", "closed_loop", 4, {});
+  AddTrials(&records, "peg_hole", "pose_6dof", 4, {Failure::kRegistrationFailed});
+  const double mm[] = {0.001, 0.003, 0.002, 0.004};
+  for (size_t i = 0; i < records.size(); ++i) {
+    records[i].estimate_error_m = records[i].method == "closed_loop" ? mm[i % 4] : 10 * mm[i % 4];
+    records[i].estimate_error_rad = 0.01;
+  }
+  records[4].estimate_error_m = records[4].estimate_error_rad = std::numeric_limits<double>::quiet_NaN();
+  const std::string md = FormatTableMarkdown(records);
+  // peg_a: trials 0 and 2 (1 and 2 mm; pose: trial 2 only, 20 mm); peg_b: trials 1 and 3.
+  EXPECT_NE(md.find("| Printed peg-hole | peg_a | 1.5 / 0.6 | 20.0 / 0.6 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Printed peg-hole | peg_b | 3.5 / 0.6 | 35.0 / 0.6 |"), std::string::npos) << md;
 }
 
 }  // namespace
