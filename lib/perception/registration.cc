@@ -48,13 +48,16 @@ void Validate(const IcpParams& p) {
   auto require = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(std::string("IcpParams: ") + what);
   };
-  require(!p.max_correspondence_distances_m.empty(), "max_correspondence_distances_m is empty");
-  for (double d : p.max_correspondence_distances_m)
-    require(std::isfinite(d) && d > 0, "max_correspondence_distances_m must be finite and > 0");
+  require(!p.stages.empty(), "stages is empty");
+  for (const IcpStage& s : p.stages) {
+    require(std::isfinite(s.max_correspondence_distance_m) && s.max_correspondence_distance_m > 0,
+            "stages[].max_correspondence_distance_m must be finite and > 0");
+    require(s.source_stride >= 1, "stages[].source_stride must be >= 1");
+  }
   require(p.max_iterations_per_stage >= 1, "max_iterations_per_stage must be >= 1");
   require(p.trim_fraction >= 0 && p.trim_fraction < 1, "trim_fraction must be in [0, 1)");
   require(p.kernel_scale_m > 0, "kernel_scale_m must be > 0");
-  require(p.step_tolerance_m >= 0 && p.step_tolerance_rad >= 0, "step tolerances must be >= 0");
+  require(p.relative_step_tolerance >= 0, "relative_step_tolerance must be >= 0");
   require(p.relative_rmse_tolerance >= 0, "relative_rmse_tolerance must be >= 0");
   require(p.min_fitness >= 0 && p.min_fitness <= 1, "min_fitness must be in [0, 1]");
   require(p.max_rmse_m > 0, "max_rmse_m must be > 0");
@@ -192,6 +195,7 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
   Validate(params);
   if (!AllFinite(p_S)) throw std::invalid_argument("IcpTarget::Register: non-finite source point");
   if (!X_TS_init.matrix().allFinite()) throw std::invalid_argument("IcpTarget::Register: non-finite X_TS_init");
+  if (p_S.size() >= PointKdTree::kNone) throw std::invalid_argument("IcpTarget::Register: too many source points");
   const std::vector<Vector3>& p_T = impl_->cloud.points;
   const std::vector<Vector3>& n_T = impl_->cloud.normals;
   const size_t n = p_S.size();
@@ -206,74 +210,78 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
 
   // Per-registration buffers, sized once: no allocation inside the iterations.
   std::vector<std::uint32_t> match(n, PointKdTree::kNone);  // template index of each source point
-  std::vector<double> d2(n);
-  std::vector<std::uint32_t> kept;  // source indices of the matches used in a step
+  std::vector<double> d2(n);                                 // its squared distance (m²)
+  std::vector<Vector3> q(n);                                 // source points in T at the estimate
+  std::vector<std::uint32_t> matched;                        // source indices with a match
   std::vector<double> scratch;
-  kept.reserve(n);
+  matched.reserve(n);
   scratch.reserve(n);
-  std::vector<Vector3> q(n);  // source points in T at the current estimate
 
-  auto find_matches = [&](double d_max) {
+  // Matches source points 0, stride, 2·stride, … at the current estimate; fills `matched`.
+  auto find_matches = [&](double d_max, int stride) {
     const Matrix3 R = X_TS.linear();
     const Vector3 t = X_TS.translation();
     const double d2_max = d_max * d_max;
-    size_t found = 0;
-    for (size_t i = 0; i < n; ++i) {
+    matched.clear();
+    for (size_t i = 0; i < n; i += stride) {
       q[i] = R * p_S[i] + t;
       match[i] = impl_->tree.Nearest(q[i], d2_max, match[i], &d2[i]);
-      found += match[i] != PointKdTree::kNone;
+      if (match[i] != PointKdTree::kNone) matched.push_back(static_cast<std::uint32_t>(i));
     }
-    return found;
+    return matched.size();
+  };
+  auto residual = [&](std::uint32_t i) { return n_T[match[i]].dot(q[i] - p_T[match[i]]); };
+  auto too_few = [&](size_t found, double d_max) {
+    return Format("too few correspondences: %zu < %d within %.3g mm", found, params.min_correspondences, d_max * 1e3);
   };
 
   IcpResult result;
   std::string failure;
-  const size_t last_stage = params.max_correspondence_distances_m.size() - 1;
+  const size_t last_stage = params.stages.size() - 1;
   for (size_t stage = 0; stage <= last_stage && failure.empty(); ++stage) {
-    const double d_max = params.max_correspondence_distances_m[stage];
+    const double d_max = params.stages[stage].max_correspondence_distance_m;
+    const int stride = params.stages[stage].source_stride;
     double previous_rmse = std::numeric_limits<double>::infinity();
     bool settled = false;
     for (int it = 0; it < params.max_iterations_per_stage && !settled; ++it) {
-      const size_t found = find_matches(d_max);
+      const size_t found = find_matches(d_max, stride);
       if (found < static_cast<size_t>(params.min_correspondences)) {
-        failure = Format("too few correspondences: %zu < %d within %.3g mm", found, params.min_correspondences,
-                         d_max * 1e3);
+        failure = too_few(found, d_max);
         break;
       }
-      // Trimming: keep the (1 − trim_fraction) closest matches.
+      // Trimming: keep the (1 − trim_fraction) closest matches (and at least min_correspondences).
       double d2_keep = d_max * d_max;
       if (params.trim_fraction > 0) {
-        scratch.clear();
-        for (size_t i = 0; i < n; ++i)
-          if (match[i] != PointKdTree::kNone) scratch.push_back(d2[i]);
         const size_t keep = std::max<size_t>(params.min_correspondences,
                                              static_cast<size_t>(std::ceil((1 - params.trim_fraction) * found)));
         if (keep < found) {
+          scratch.clear();
+          for (std::uint32_t i : matched) scratch.push_back(d2[i]);
           std::nth_element(scratch.begin(), scratch.begin() + (keep - 1), scratch.end());
           d2_keep = scratch[keep - 1];
         }
       }
-      kept.clear();
+      size_t used = 0;
       Vector3 c = Vector3::Zero();
-      for (size_t i = 0; i < n; ++i) {
-        if (match[i] != PointKdTree::kNone && d2[i] <= d2_keep) {
-          kept.push_back(static_cast<std::uint32_t>(i));
-          c += q[i];
-        }
+      for (std::uint32_t i : matched) {
+        if (d2[i] > d2_keep) continue;
+        matched[used++] = i;
+        c += q[i];
       }
-      c /= static_cast<double>(kept.size());
+      matched.resize(used);
+      c /= static_cast<double>(used);
       double radius2 = 0;  // mean squared lever of the matches about c: scales the rotation unknowns
-      for (std::uint32_t i : kept) radius2 += (q[i] - c).squaredNorm();
-      const double L = std::sqrt(radius2 / kept.size()) + 1e-9;
+      for (std::uint32_t i : matched) radius2 += (q[i] - c).squaredNorm();
+      const double L = std::sqrt(radius2 / used) + 1e-9;
 
       // Gauss-Newton on r = n·(q − p_T) for a small motion about c: q' = c + (I + [ω]×)(q − c) + δt,
       // unknowns x = [L ω; δt], Jacobian row [(q − c) × n / L; n].
       Matrix6 H = Matrix6::Zero();
       Vector6 g = Vector6::Zero();
       double sum_r2 = 0;
-      for (std::uint32_t i : kept) {
+      for (std::uint32_t i : matched) {
         const Vector3& nrm = n_T[match[i]];
-        const double r = nrm.dot(q[i] - p_T[match[i]]);
+        const double r = residual(i);
         const double w = KernelWeight(params.kernel, params.kernel_scale_m, r);
         Vector6 J;
         J << (q[i] - c).cross(nrm) / L, nrm;
@@ -281,7 +289,7 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
         g += (w * r) * J;
         sum_r2 += r * r;
       }
-      const double rmse = std::sqrt(sum_r2 / kept.size());
+      const double rmse = std::sqrt(sum_r2 / used);
       // Pseudo-inverse: directions the geometry does not constrain (a plane slides) stay put.
       const Eigen::SelfAdjointEigenSolver<Matrix6> eig(H.selfadjointView<Eigen::Lower>());
       const Vector6& lambda = eig.eigenvalues();
@@ -312,7 +320,7 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
                          turned_rad * 180 / M_PI);
         break;
       }
-      settled = (dt.norm() < params.step_tolerance_m && angle < params.step_tolerance_rad) ||
+      settled = dt.norm() + L * angle < params.relative_step_tolerance * d_max ||
                 std::abs(previous_rmse - rmse) < params.relative_rmse_tolerance * previous_rmse;
       previous_rmse = rmse;
     }
@@ -320,21 +328,15 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
       failure = Format("did not settle in %d iterations at %.3g mm", params.max_iterations_per_stage, d_max * 1e3);
   }
 
-  // Acceptance on the final estimate at the last distance: every match counts, unweighted.
-  const double d_final = params.max_correspondence_distances_m[last_stage];
-  const size_t found = n > 0 ? find_matches(d_final) : 0;
+  // Acceptance on the final estimate at the last distance: every source point, every match counts.
+  const double d_final = params.stages[last_stage].max_correspondence_distance_m;
+  const size_t found = find_matches(d_final, 1);
   double sum_r2 = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (match[i] == PointKdTree::kNone) continue;
-    const double r = n_T[match[i]].dot(q[i] - p_T[match[i]]);
-    sum_r2 += r * r;
-  }
+  for (std::uint32_t i : matched) sum_r2 += residual(i) * residual(i);
   result.X_TS = X_TS;
   result.fitness = n > 0 ? static_cast<double>(found) / n : 0.0;
   result.rmse_m = found > 0 ? std::sqrt(sum_r2 / found) : 0.0;
-  if (failure.empty() && found < static_cast<size_t>(params.min_correspondences))
-    failure = Format("too few correspondences: %zu < %d within %.3g mm", found, params.min_correspondences,
-                     d_final * 1e3);
+  if (failure.empty() && found < static_cast<size_t>(params.min_correspondences)) failure = too_few(found, d_final);
   if (failure.empty() && result.fitness < params.min_fitness)
     failure = Format("fitness %.3g < %.3g", result.fitness, params.min_fitness);
   if (failure.empty() && result.rmse_m > params.max_rmse_m)

@@ -47,26 +47,33 @@ enum class IcpKernel {
   kTukey,  // weight (1 − (r/scale)²)² for |r| < scale, 0 beyond: rejects residuals above scale
 };
 
-// ICP settings. Stage k matches each source point to its nearest template point no farther than
-// max_correspondence_distances_m[k]; the stages run in order (coarse to fine).
+// One stage of the coarse-to-fine schedule.
+struct IcpStage {
+  double max_correspondence_distance_m;  // m, > 0: farther nearest template points are no match
+  int source_stride = 1;  // ≥ 1: the stage uses source points 0, k, 2k, … (cheap coarse stages)
+};
+
+// ICP settings. Each stage matches every used source point to its nearest template point within
+// the stage's distance and runs Gauss-Newton steps until they settle; stages run in order.
 struct IcpParams {
-  std::vector<double> max_correspondence_distances_m = {0.010, 0.005, 0.003, 0.002};  // m, > 0
-  int max_iterations_per_stage = 30;    // Gauss-Newton steps per stage, ≥ 1
-  double trim_fraction = 0.1;           // drop this fraction of the farthest matches, [0, 1)
+  std::vector<IcpStage> stages = {{0.010, 8}, {0.005, 4}, {0.003, 2}, {0.002, 1}};
+  int max_iterations_per_stage = 30;  // Gauss-Newton steps per stage, ≥ 1
+  double trim_fraction = 0.1;         // drop this fraction of the farthest matches, [0, 1)
   IcpKernel kernel = IcpKernel::kHuber;
-  double kernel_scale_m = 0.001;        // m, > 0
-  // A stage ends when a step moves less than both of these …
-  double step_tolerance_m = 1e-6;       // m
-  double step_tolerance_rad = 1e-5;     // rad
+  double kernel_scale_m = 0.001;      // m, > 0
+  // A stage ends when a step moves the matched points by less than this fraction of the stage's
+  // distance (|δt| + L·|δθ|, L their RMS distance from their centroid) …
+  double relative_step_tolerance = 0.01;
   // … or when the RMSE of the matches changes by less than this fraction between iterations.
   double relative_rmse_tolerance = 1e-4;
-  // Acceptance (measured at the last stage's distance on the final pose, see IcpResult).
-  double min_fitness = 0.5;             // fraction of source points with a match, [0, 1]
-  double max_rmse_m = 0.0015;           // m
-  int min_correspondences = 10;         // fewer matches in any iteration stops the registration
-  // Moving farther than this from X_TS_init counts as diverged (keypoints give a close start).
-  double max_correction_m = 0.05;       // m
-  double max_correction_rad = 0.6;      // rad
+  // Acceptance, measured on the final pose at the last stage's distance with every source point.
+  double min_fitness = 0.5;           // fraction of source points with a match, [0, 1]
+  double max_rmse_m = 0.0015;         // m
+  int min_correspondences = 10;       // fewer matches in any iteration stops the registration, ≥ 6
+  // Moving the source centroid or turning farther than this from X_TS_init counts as diverged
+  // (the keypoint alignment gives a close start; ICP only refines it).
+  double max_correction_m = 0.05;     // m
+  double max_correction_rad = 0.6;    // rad
 };
 
 struct IcpResult {

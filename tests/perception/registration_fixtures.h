@@ -134,6 +134,13 @@ inline std::vector<Vector3> Transformed(const Isometry3& X_AB, const std::vector
 inline double TranslationError(const Isometry3& a, const Isometry3& b) {
   return (a.translation() - b.translation()).norm();
 }
+// How far apart two estimates X_TS put a template point p_T in S (m): the error of a keypoint
+// located through the estimated pose.
+inline double PointError(const Isometry3& X_TS_a, const Isometry3& X_TS_b, const Vector3& p_T) {
+  return (X_TS_a.inverse() * p_T - X_TS_b.inverse() * p_T).norm();
+}
+// The peg's end (its bottom centre, T's origin) and the handle's far end.
+inline std::vector<Vector3> PegKeypoints() { return {Vector3(0, 0, 0), Vector3(0.026, 0.002, 0.1)}; }
 inline double RotationError(const Isometry3& a, const Isometry3& b) {
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
 }

@@ -201,7 +201,7 @@ TEST_F(Icp, BadInputThrowsAndAnEmptySourceIsNotConverged) {
   EXPECT_THROW(IcpTarget{no_normals}, std::invalid_argument);
   EXPECT_THROW(IcpTarget{Cloud{}}, std::invalid_argument);
   IcpParams bad = params_;
-  bad.max_correspondence_distances_m.clear();
+  bad.stages.clear();
   EXPECT_THROW(target_.Register({Vector3::Zero()}, Isometry3::Identity(), bad), std::invalid_argument);
   bad = params_;
   bad.trim_fraction = 1;
