@@ -1,5 +1,5 @@
 // Private to kpam2_registration: a 3-D k-d tree (nanoflann) over a fixed point array, answering
-// "nearest point within a radius" queries. Not installed, not included by public headers.
+// "two nearest points within a radius" queries. Not included by public headers.
 #pragma once
 
 #include <cstdint>
@@ -19,18 +19,19 @@ class PointKdTree {
   explicit PointKdTree(const std::vector<Vector3>& points, int leaf_max_size = kLeafMaxSize)
       : adaptor_{&points}, index_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_max_size)) {}
 
-  // Index of the point nearest to `p` with squared distance < d2_max, or kNone; its squared
-  // distance in *d2. `hint` (a point index or kNone), if within range, seeds the search bound:
-  // the answer is the same nearest point, found faster when the hint is close (the previous match).
-  std::uint32_t Nearest(const Vector3& p, double d2_max, std::uint32_t hint, double* d2) const {
-    Best best{d2_max, kNone};
-    if (hint != kNone) {
-      const double h2 = (p - (*adaptor_.points)[hint]).squaredNorm();
-      if (h2 < d2_max) best = Best{h2, hint};
-    }
+  // The two points nearest to `p` with squared distance < d2_max (index kNone where there are
+  // fewer), nearest first. `hint` (indices or kNone, e.g. the previous answer) only seeds the
+  // search bound: the answer is the same, found faster when the hints are close.
+  struct Two {
+    std::uint32_t index[2];
+    double d2[2];
+  };
+  Two NearestTwo(const Vector3& p, double d2_max, const std::uint32_t hint[2]) const {
+    BestTwo best(d2_max);
+    for (int k = 0; k < 2; ++k)
+      if (hint[k] != kNone) best.addPoint((p - (*adaptor_.points)[hint[k]]).squaredNorm(), hint[k]);
     index_.findNeighbors(best, p.data(), nanoflann::SearchParams());
-    *d2 = best.d2;
-    return best.index;
+    return best.two;
   }
 
  private:
@@ -44,18 +45,25 @@ class PointKdTree {
     bool kdtree_get_bbox(BBox&) const { return false; }
   };
 
-  // nanoflann result set keeping the single nearest point below the current bound.
-  struct Best {
+  // nanoflann result set keeping the two nearest points below the bound; nanoflann compares
+  // against worstDist() only at a leaf's entry, and may offer a seeded point again.
+  struct BestTwo {
     using DistanceType = double;
     using IndexType = std::uint32_t;
-    double d2;
-    std::uint32_t index;
+    explicit BestTwo(double d2_max) : two{{kNone, kNone}, {d2_max, d2_max}} {}
+    Two two;
     bool full() const { return true; }
-    double worstDist() const { return d2; }
+    double worstDist() const { return two.d2[1]; }
     bool addPoint(double dist2, std::uint32_t i) {
-      if (dist2 < d2) {  // nanoflann checks against the bound at leaf entry only
-        d2 = dist2;
-        index = i;
+      if (i == two.index[0] || i == two.index[1] || !(dist2 < two.d2[1])) return true;
+      if (dist2 < two.d2[0]) {
+        two.index[1] = two.index[0];
+        two.d2[1] = two.d2[0];
+        two.index[0] = i;
+        two.d2[0] = dist2;
+      } else {
+        two.index[1] = i;
+        two.d2[1] = dist2;
       }
       return true;
     }

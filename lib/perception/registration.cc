@@ -208,7 +208,17 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
   X_TS.linear() = Orthonormalised(X_TS_init.linear());
   X_TS.translation() = X_TS_init.translation();
 
+  // What the last tree query for a source point found: its two nearest template points from where
+  // it was then (q_T), and clear_m, a distance within which no third template point lay. After a
+  // motion δ every point but the first is at least clear_m − δ away, so the first is still the
+  // nearest while it is closer than that, and no new query is needed (the answer is exact).
+  struct Query {
+    Vector3 q_T = Vector3::Zero();
+    double clear_m = -1;  // < 0: never queried
+    std::uint32_t nearest[2] = {PointKdTree::kNone, PointKdTree::kNone};
+  };
   // Per-registration buffers, sized once: no allocation inside the iterations.
+  std::vector<Query> last(n);
   std::vector<std::uint32_t> match(n, PointKdTree::kNone);  // template index of each source point
   std::vector<double> d2(n);                                 // its squared distance (m²)
   std::vector<Vector3> q(n);                                 // source points in T at the estimate
@@ -217,7 +227,8 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
   matched.reserve(n);
   scratch.reserve(n);
 
-  // Matches source points 0, stride, 2·stride, … at the current estimate; fills `matched`.
+  // Matches source points 0, stride, 2·stride, … at the current estimate to their nearest template
+  // points within d_max; fills `matched`. Exact nearest neighbours, queried only when needed.
   auto find_matches = [&](double d_max, int stride) {
     const Matrix3 R = X_TS.linear();
     const Vector3 t = X_TS.translation();
@@ -225,7 +236,25 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
     matched.clear();
     for (size_t i = 0; i < n; i += stride) {
       q[i] = R * p_S[i] + t;
-      match[i] = impl_->tree.Nearest(q[i], d2_max, match[i], &d2[i]);
+      Query& last_i = last[i];
+      const double margin = last_i.clear_m - (q[i] - last_i.q_T).norm();
+      bool known = false;
+      if (last_i.nearest[0] != PointKdTree::kNone) {
+        d2[i] = (q[i] - p_T[last_i.nearest[0]]).squaredNorm();
+        known = margin > 0 && d2[i] < margin * margin;
+      } else {
+        d2[i] = d2_max;
+        known = margin >= d_max;
+      }
+      if (!known) {
+        const PointKdTree::Two two = impl_->tree.NearestTwo(q[i], d2_max, last_i.nearest);
+        last_i.q_T = q[i];
+        last_i.clear_m = std::sqrt(two.d2[1]);  // the second's distance, or d_max if none
+        last_i.nearest[0] = two.index[0];
+        last_i.nearest[1] = two.index[1];
+        d2[i] = two.d2[0];
+      }
+      match[i] = last_i.nearest[0] != PointKdTree::kNone && d2[i] < d2_max ? last_i.nearest[0] : PointKdTree::kNone;
       if (match[i] != PointKdTree::kNone) matched.push_back(static_cast<std::uint32_t>(i));
     }
     return matched.size();
