@@ -208,10 +208,10 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
   X_TS.linear() = Orthonormalised(X_TS_init.linear());
   X_TS.translation() = X_TS_init.translation();
 
-  // What the last tree query for a source point found: its two nearest template points from where
-  // it was then (q_T), and clear_m, a distance within which no third template point lay. After a
-  // motion δ every point but the first is at least clear_m − δ away, so the first is still the
-  // nearest while it is closer than that, and no new query is needed (the answer is exact).
+  // What the last tree query for a source point found: its two nearest template points from
+  // where it was then (q_T), and clear_m, a distance within which no template point but the first
+  // lay. After a motion δ every point but the first is at least clear_m − δ away, so the first is
+  // still the nearest while it is closer than that: no new query is needed (the answer is exact).
   struct Query {
     Vector3 q_T = Vector3::Zero();
     double clear_m = -1;  // < 0: never queried
@@ -314,13 +314,13 @@ IcpResult IcpTarget::Register(const std::vector<Vector3>& p_S, const Isometry3& 
         const double w = KernelWeight(params.kernel, params.kernel_scale_m, r);
         Vector6 J;
         J << (q[i] - c).cross(nrm) / L, nrm;
-        H.selfadjointView<Eigen::Lower>().rankUpdate(J, w);
+        H.noalias() += (w * J) * J.transpose();
         g += (w * r) * J;
         sum_r2 += r * r;
       }
       const double rmse = std::sqrt(sum_r2 / used);
       // Pseudo-inverse: directions the geometry does not constrain (a plane slides) stay put.
-      const Eigen::SelfAdjointEigenSolver<Matrix6> eig(H.selfadjointView<Eigen::Lower>());
+      const Eigen::SelfAdjointEigenSolver<Matrix6> eig(H);
       const Vector6& lambda = eig.eigenvalues();
       Vector6 y = -(eig.eigenvectors().transpose() * g);
       for (int k = 0; k < 6; ++k) y[k] = lambda[k] > 1e-9 * lambda[5] ? y[k] / lambda[k] : 0.0;

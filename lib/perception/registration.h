@@ -58,16 +58,17 @@ struct IcpStage {
 struct IcpParams {
   std::vector<IcpStage> stages = {{0.010, 8}, {0.005, 4}, {0.003, 2}, {0.002, 1}};
   int max_iterations_per_stage = 30;  // Gauss-Newton steps per stage, ≥ 1
-  double trim_fraction = 0.1;         // drop this fraction of the farthest matches, [0, 1)
+  double trim_fraction = 0.05;        // drop this fraction of the farthest matches, [0, 1)
   IcpKernel kernel = IcpKernel::kHuber;
   double kernel_scale_m = 0.001;      // m, > 0
   // A stage ends when a step moves the matched points by less than this fraction of the stage's
   // distance (|δt| + L·|δθ|, L their RMS distance from their centroid) …
-  double relative_step_tolerance = 0.01;
+  double relative_step_tolerance = 0.02;
   // … or when the RMSE of the matches changes by less than this fraction between iterations.
   double relative_rmse_tolerance = 1e-4;
   // Acceptance, measured on the final pose at the last stage's distance with every source point.
-  double min_fitness = 0.5;           // fraction of source points with a match, [0, 1]
+  double min_fitness = 0.75;          // fraction of source points with a match, [0, 1]; a wrong
+                                      // local minimum (e.g. slid along a prism) scores lower
   double max_rmse_m = 0.0015;         // m
   int min_correspondences = 10;       // fewer matches in any iteration stops the registration, ≥ 6
   // Moving the source centroid or turning farther than this from X_TS_init counts as diverged

@@ -13,7 +13,9 @@ namespace {
 using fixtures::Box;
 using fixtures::Corrupt;
 using fixtures::FacingPoints;
+using fixtures::PegKeypoints;
 using fixtures::PegWithHandle;
+using fixtures::PointError;
 using fixtures::RandomOffset;
 using fixtures::RotationError;
 using fixtures::SampleUnionSurface;
@@ -125,6 +127,7 @@ TEST_F(Icp, RecoversAKnownTransformOfAFullCloud) {
   EXPECT_TRUE(r.reason.empty());
   EXPECT_LT(TranslationError(r.X_TS, X_TS), 0.1e-3);
   EXPECT_LT(RotationError(r.X_TS, X_TS), 0.1 * kDeg);
+  for (const Vector3& p_T : PegKeypoints()) EXPECT_LT(PointError(r.X_TS, X_TS, p_T), 0.1e-3);
   EXPECT_GT(r.fitness, 0.95);
   EXPECT_LT(r.rmse_m, 0.2e-3);  // noiseless: only points within a sample spacing of an edge miss their plane
 }
@@ -132,6 +135,7 @@ TEST_F(Icp, RecoversAKnownTransformOfAFullCloud) {
 // The whole pipeline of the baseline: three keypoints detected with 2 mm noise give the start
 // (Kabsch), then ICP on one noisy partial view with outliers, for several views.
 TEST_F(Icp, PartialNoisyViewConvergesFromAKeypointInitialisation) {
+  // The peg end, the top of the body and the handle's far end.
   const std::vector<Vector3> keypoints_T = {Vector3(0, 0, 0), Vector3(0, 0, 0.08), Vector3(0.026, 0.002, 0.1)};
   const Vector3 views[] = {Vector3(1, 0.3, -0.8), Vector3(-1, 0.5, -0.3), Vector3(0.2, -1, -1), Vector3(-0.4, -0.6, 0.7),
                            Vector3(0.7, 0.7, 0)};
@@ -148,7 +152,8 @@ TEST_F(Icp, PartialNoisyViewConvergesFromAKeypointInitialisation) {
     const Isometry3 X_TS_init = AlignKabsch(keypoints_S, keypoints_T);
     const IcpResult r = target_.Register(p_S, X_TS_init, params_);
     EXPECT_TRUE(r.converged) << r.reason;
-    EXPECT_LT(TranslationError(r.X_TS, X_TS), 1e-3) << "start was " << TranslationError(X_TS_init, X_TS) * 1e3 << " mm";
+    for (const Vector3& p_T : PegKeypoints())  // the keypoints located through the estimate, in S
+      EXPECT_LT(PointError(r.X_TS, X_TS, p_T), 1e-3) << "start was " << PointError(X_TS_init, X_TS, p_T) * 1e3 << " mm";
     EXPECT_LT(RotationError(r.X_TS, X_TS), 1 * kDeg) << "start was " << RotationError(X_TS_init, X_TS) / kDeg << " deg";
     EXPECT_GT(r.fitness, 0.8);
   }
@@ -173,6 +178,7 @@ TEST_F(Icp, ADifferentObjectIsReportedAsNotConverged) {
   const IcpResult r = target_.Register(p_S, Isometry3::Identity(), params_);
   EXPECT_FALSE(r.converged);
   EXPECT_FALSE(r.reason.empty());
+  EXPECT_LT(r.fitness, 0.75) << r.reason;  // the plate's points mostly have no peg surface near them
 }
 
 TEST_F(Icp, SameInputGivesBitIdenticalOutput) {
