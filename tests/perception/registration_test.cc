@@ -159,6 +159,32 @@ TEST_F(Icp, PartialNoisyViewConvergesFromAKeypointInitialisation) {
   }
 }
 
+// Beyond the basin of convergence (starts 10 mm and 10° off) ICP lands in wrong minima, e.g. the
+// peg slid along its axis; those must be reported as not converged: whatever is accepted is right.
+TEST_F(Icp, FromStartsBeyondTheBasinOnlyCorrectResultsAreAccepted) {
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int accepted = 0, rejected = 0;
+  for (int k = 0; k < 24; ++k) {
+    SCOPED_TRACE(::testing::Message() << "start " << k);
+    const Isometry3 X_TS = RandomOffset(0.05, 1.0, rng);
+    const Vector3 view = Vector3(g(rng), g(rng), g(rng)).normalized();
+    const std::vector<Vector3> p_S = Transformed(
+        X_TS.inverse(), Corrupt(FacingPoints(Surface(40 + k), view, 5000), 0.5e-3, 0.02, 0.02, rng));
+    const IcpResult r = target_.Register(p_S, X_TS * RandomOffset(0.010, 10 * kDeg, rng), params_);
+    if (!r.converged) {
+      ++rejected;
+      EXPECT_FALSE(r.reason.empty());
+      continue;
+    }
+    ++accepted;
+    for (const Vector3& p_T : PegKeypoints()) EXPECT_LT(PointError(r.X_TS, X_TS, p_T), 1e-3);
+    EXPECT_LT(RotationError(r.X_TS, X_TS), 1 * kDeg);
+  }
+  EXPECT_GE(accepted, 12);  // most still find the right pose …
+  EXPECT_GE(rejected, 1);   // … and the test does see wrong minima
+}
+
 TEST_F(Icp, StartTenCentimetresAwayIsReportedAsNotConverged) {
   const std::vector<Vector3> p_S = FacingPoints(Surface(4), Vector3(1, 0, -1).normalized(), 3000);
   const Isometry3 X_TS_init = Pose(Vector3::UnitZ(), 0, Vector3(0.1, 0, 0));
