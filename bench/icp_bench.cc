@@ -42,7 +42,7 @@ std::vector<Problem> MakeProblems(int count) {
 }
 
 const IcpTarget& Template() {
-  static const IcpTarget target(SampleUnionSurface(PegWithHandle(), 10000, 1));
+  static const IcpTarget target(PegTemplate());
   return target;
 }
 
@@ -83,7 +83,7 @@ BENCHMARK(BM_IcpRegister)->Unit(benchmark::kMillisecond);
 
 // Building the template's k-d tree (once per trial).
 void BM_IcpTargetBuild(benchmark::State& state) {
-  const Cloud cloud = SampleUnionSurface(PegWithHandle(), 10000, 1);
+  const Cloud cloud = PegTemplate();
   for (auto _ : state) {
     IcpTarget target(cloud);
     benchmark::DoNotOptimize(target);

@@ -87,6 +87,10 @@ inline std::vector<Vector3> Thinned(const std::vector<Vector3>& p, size_t max_po
   return out;
 }
 
+// The template of PegWithHandle(): about 10,000 points with normals (5 % of the box faces' samples
+// are inside the union and dropped).
+inline Cloud PegTemplate() { return SampleUnionSurface(PegWithHandle(), 10500, 1); }
+
 // The points of `cloud` whose normals face a camera looking along `view_T` (unit, in T), i.e.
 // n·view < −0.1 (grazing surfaces are not seen); evenly thinned to at most `max_points`.
 inline std::vector<Vector3> FacingPoints(const Cloud& cloud, const Vector3& view_T, size_t max_points) {

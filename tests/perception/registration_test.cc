@@ -14,6 +14,7 @@ using fixtures::Box;
 using fixtures::Corrupt;
 using fixtures::FacingPoints;
 using fixtures::PegKeypoints;
+using fixtures::PegTemplate;
 using fixtures::PegWithHandle;
 using fixtures::PointError;
 using fixtures::RandomOffset;
@@ -106,10 +107,10 @@ TEST(SampleMesh, IsDeterministicForASeedAndRejectsBadMeshes) {
   EXPECT_THROW(SampleMesh(line, {Eigen::Vector3i(0, 1, 2)}, 10, 7), std::invalid_argument);
 }
 
-// The peg template, 10,000 points, and observations of it in a frame S with X_TS known.
+// The peg template, about 10,000 points, and observations of it in a frame S with X_TS known.
 class Icp : public ::testing::Test {
  protected:
-  Icp() : target_(SampleUnionSurface(PegWithHandle(), 10000, 1)) {}
+  Icp() : target_(PegTemplate()) {}
 
   // A second, independent sampling of the same surface (not the template's points).
   static Cloud Surface(std::uint64_t seed) { return SampleUnionSurface(PegWithHandle(), 20000, seed); }
@@ -213,7 +214,7 @@ TEST_F(Icp, SameInputGivesBitIdenticalOutput) {
   const std::vector<Vector3> p_S =
       Transformed(X_TS.inverse(), Corrupt(FacingPoints(Surface(11), Vector3(1, 1, -1).normalized(), 5000), 0.5e-3,
                                           0.03, 0.02, rng));
-  const IcpTarget other(SampleUnionSurface(PegWithHandle(), 10000, 1));
+  const IcpTarget other(PegTemplate());
   const IcpResult a = target_.Register(p_S, Isometry3::Identity(), params_);
   const IcpResult b = target_.Register(p_S, Isometry3::Identity(), params_);
   const IcpResult c = other.Register(p_S, Isometry3::Identity(), params_);
