@@ -79,15 +79,21 @@ struct IcpParams {
 
 struct IcpResult {
   Isometry3 X_TS = Isometry3::Identity();  // the estimate (the last iterate, even if not converged)
-  bool converged = false;  // the stages settled, fitness ≥ min_fitness and rmse_m ≤ max_rmse_m
-  std::string reason;      // empty if converged, else why not, e.g. "fitness 0.12 < 0.5"
+  // Enough matches throughout, no divergence, the last stage settled within its iterations,
+  // fitness ≥ min_fitness and rmse_m ≤ max_rmse_m. Otherwise X_TS must not be used as a pose.
+  bool converged = false;
+  // Empty if converged, else the first failed condition: "too few correspondences: 3 < 10 within
+  // 10 mm", "diverged: moved 61 mm / 2 deg from the initial pose", "did not settle in 30
+  // iterations at 2 mm", "fitness 0.62 < 0.75", "rmse 1.7 mm > 1.5 mm".
+  std::string reason;
   int iterations = 0;      // Gauss-Newton steps over all stages
   double fitness = 0;      // fraction of source points with a template point within the last distance
   double rmse_m = 0;       // RMS point-to-plane residual of those matches (m), untrimmed, unweighted
 };
 
-// A template cloud (with normals) and its k-d tree, built once; registrations against it are
-// const and may run concurrently from several threads.
+// A template cloud (with normals) and its k-d tree, built once (about 1 ms for 10,000 points):
+// build it once per template, not per registration. Registrations are const, single-threaded,
+// deterministic (bit-identical for the same input), and may run concurrently on one target.
 class IcpTarget {
  public:
   // Throws std::invalid_argument if the cloud is empty, the normals are missing or not one per
