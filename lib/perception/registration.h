@@ -58,16 +58,17 @@ struct IcpStage {
 struct IcpParams {
   std::vector<IcpStage> stages = {{0.010, 8}, {0.005, 4}, {0.003, 2}, {0.002, 1}};
   int max_iterations_per_stage = 30;  // Gauss-Newton steps per stage, ≥ 1
-  double trim_fraction = 0.1;         // drop this fraction of the farthest matches, [0, 1)
+  double trim_fraction = 0.05;        // drop this fraction of the farthest matches, [0, 1)
   IcpKernel kernel = IcpKernel::kHuber;
   double kernel_scale_m = 0.001;      // m, > 0
   // A stage ends when a step moves the matched points by less than this fraction of the stage's
   // distance (|δt| + L·|δθ|, L their RMS distance from their centroid) …
-  double relative_step_tolerance = 0.01;
+  double relative_step_tolerance = 0.02;
   // … or when the RMSE of the matches changes by less than this fraction between iterations.
   double relative_rmse_tolerance = 1e-4;
   // Acceptance, measured on the final pose at the last stage's distance with every source point.
-  double min_fitness = 0.5;           // fraction of source points with a match, [0, 1]
+  double min_fitness = 0.75;          // fraction of source points with a match, [0, 1]; a wrong
+                                      // local minimum (e.g. slid along a prism) scores lower
   double max_rmse_m = 0.0015;         // m
   int min_correspondences = 10;       // fewer matches in any iteration stops the registration, ≥ 6
   // Moving the source centroid or turning farther than this from X_TS_init counts as diverged
@@ -78,15 +79,21 @@ struct IcpParams {
 
 struct IcpResult {
   Isometry3 X_TS = Isometry3::Identity();  // the estimate (the last iterate, even if not converged)
-  bool converged = false;  // the stages settled, fitness ≥ min_fitness and rmse_m ≤ max_rmse_m
-  std::string reason;      // empty if converged, else why not, e.g. "fitness 0.12 < 0.5"
+  // Enough matches throughout, no divergence, the last stage settled within its iterations,
+  // fitness ≥ min_fitness and rmse_m ≤ max_rmse_m. Otherwise X_TS must not be used as a pose.
+  bool converged = false;
+  // Empty if converged, else the first failed condition: "too few correspondences: 3 < 10 within
+  // 10 mm", "diverged: moved 61 mm / 2 deg from the initial pose", "did not settle in 30
+  // iterations at 2 mm", "fitness 0.62 < 0.75", "rmse 1.7 mm > 1.5 mm".
+  std::string reason;
   int iterations = 0;      // Gauss-Newton steps over all stages
   double fitness = 0;      // fraction of source points with a template point within the last distance
   double rmse_m = 0;       // RMS point-to-plane residual of those matches (m), untrimmed, unweighted
 };
 
-// A template cloud (with normals) and its k-d tree, built once; registrations against it are
-// const and may run concurrently from several threads.
+// A template cloud (with normals) and its k-d tree, built once (about 1 ms for 10,000 points):
+// build it once per template, not per registration. Registrations are const, single-threaded,
+// deterministic (bit-identical for the same input), and may run concurrently on one target.
 class IcpTarget {
  public:
   // Throws std::invalid_argument if the cloud is empty, the normals are missing or not one per

@@ -13,7 +13,10 @@ namespace {
 using fixtures::Box;
 using fixtures::Corrupt;
 using fixtures::FacingPoints;
+using fixtures::PegKeypoints;
+using fixtures::PegTemplate;
 using fixtures::PegWithHandle;
+using fixtures::PointError;
 using fixtures::RandomOffset;
 using fixtures::RotationError;
 using fixtures::SampleUnionSurface;
@@ -104,10 +107,10 @@ TEST(SampleMesh, IsDeterministicForASeedAndRejectsBadMeshes) {
   EXPECT_THROW(SampleMesh(line, {Eigen::Vector3i(0, 1, 2)}, 10, 7), std::invalid_argument);
 }
 
-// The peg template, 10,000 points, and observations of it in a frame S with X_TS known.
+// The peg template, about 10,000 points, and observations of it in a frame S with X_TS known.
 class Icp : public ::testing::Test {
  protected:
-  Icp() : target_(SampleUnionSurface(PegWithHandle(), 10000, 1)) {}
+  Icp() : target_(PegTemplate()) {}
 
   // A second, independent sampling of the same surface (not the template's points).
   static Cloud Surface(std::uint64_t seed) { return SampleUnionSurface(PegWithHandle(), 20000, seed); }
@@ -125,6 +128,7 @@ TEST_F(Icp, RecoversAKnownTransformOfAFullCloud) {
   EXPECT_TRUE(r.reason.empty());
   EXPECT_LT(TranslationError(r.X_TS, X_TS), 0.1e-3);
   EXPECT_LT(RotationError(r.X_TS, X_TS), 0.1 * kDeg);
+  for (const Vector3& p_T : PegKeypoints()) EXPECT_LT(PointError(r.X_TS, X_TS, p_T), 0.1e-3);
   EXPECT_GT(r.fitness, 0.95);
   EXPECT_LT(r.rmse_m, 0.2e-3);  // noiseless: only points within a sample spacing of an edge miss their plane
 }
@@ -132,6 +136,7 @@ TEST_F(Icp, RecoversAKnownTransformOfAFullCloud) {
 // The whole pipeline of the baseline: three keypoints detected with 2 mm noise give the start
 // (Kabsch), then ICP on one noisy partial view with outliers, for several views.
 TEST_F(Icp, PartialNoisyViewConvergesFromAKeypointInitialisation) {
+  // The peg end, the top of the body and the handle's far end.
   const std::vector<Vector3> keypoints_T = {Vector3(0, 0, 0), Vector3(0, 0, 0.08), Vector3(0.026, 0.002, 0.1)};
   const Vector3 views[] = {Vector3(1, 0.3, -0.8), Vector3(-1, 0.5, -0.3), Vector3(0.2, -1, -1), Vector3(-0.4, -0.6, 0.7),
                            Vector3(0.7, 0.7, 0)};
@@ -148,10 +153,37 @@ TEST_F(Icp, PartialNoisyViewConvergesFromAKeypointInitialisation) {
     const Isometry3 X_TS_init = AlignKabsch(keypoints_S, keypoints_T);
     const IcpResult r = target_.Register(p_S, X_TS_init, params_);
     EXPECT_TRUE(r.converged) << r.reason;
-    EXPECT_LT(TranslationError(r.X_TS, X_TS), 1e-3) << "start was " << TranslationError(X_TS_init, X_TS) * 1e3 << " mm";
+    for (const Vector3& p_T : PegKeypoints())  // the keypoints located through the estimate, in S
+      EXPECT_LT(PointError(r.X_TS, X_TS, p_T), 1e-3) << "start was " << PointError(X_TS_init, X_TS, p_T) * 1e3 << " mm";
     EXPECT_LT(RotationError(r.X_TS, X_TS), 1 * kDeg) << "start was " << RotationError(X_TS_init, X_TS) / kDeg << " deg";
     EXPECT_GT(r.fitness, 0.8);
   }
+}
+
+// Beyond the basin of convergence (starts 10 mm and 10° off) ICP lands in wrong minima, e.g. the
+// peg slid along its axis; those must be reported as not converged: whatever is accepted is right.
+TEST_F(Icp, FromStartsBeyondTheBasinOnlyCorrectResultsAreAccepted) {
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int accepted = 0, rejected = 0;
+  for (int k = 0; k < 24; ++k) {
+    SCOPED_TRACE(::testing::Message() << "start " << k);
+    const Isometry3 X_TS = RandomOffset(0.05, 1.0, rng);
+    const Vector3 view = Vector3(g(rng), g(rng), g(rng)).normalized();
+    const std::vector<Vector3> p_S = Transformed(
+        X_TS.inverse(), Corrupt(FacingPoints(Surface(40 + k), view, 5000), 0.5e-3, 0.02, 0.02, rng));
+    const IcpResult r = target_.Register(p_S, X_TS * RandomOffset(0.010, 10 * kDeg, rng), params_);
+    if (!r.converged) {
+      ++rejected;
+      EXPECT_FALSE(r.reason.empty());
+      continue;
+    }
+    ++accepted;
+    for (const Vector3& p_T : PegKeypoints()) EXPECT_LT(PointError(r.X_TS, X_TS, p_T), 1e-3);
+    EXPECT_LT(RotationError(r.X_TS, X_TS), 1 * kDeg);
+  }
+  EXPECT_GE(accepted, 12);  // most still find the right pose …
+  EXPECT_GE(rejected, 1);   // … and the test does see wrong minima
 }
 
 TEST_F(Icp, StartTenCentimetresAwayIsReportedAsNotConverged) {
@@ -173,6 +205,7 @@ TEST_F(Icp, ADifferentObjectIsReportedAsNotConverged) {
   const IcpResult r = target_.Register(p_S, Isometry3::Identity(), params_);
   EXPECT_FALSE(r.converged);
   EXPECT_FALSE(r.reason.empty());
+  EXPECT_LT(r.fitness, 0.75) << r.reason;  // the plate's points mostly have no peg surface near them
 }
 
 TEST_F(Icp, SameInputGivesBitIdenticalOutput) {
@@ -181,7 +214,7 @@ TEST_F(Icp, SameInputGivesBitIdenticalOutput) {
   const std::vector<Vector3> p_S =
       Transformed(X_TS.inverse(), Corrupt(FacingPoints(Surface(11), Vector3(1, 1, -1).normalized(), 5000), 0.5e-3,
                                           0.03, 0.02, rng));
-  const IcpTarget other(SampleUnionSurface(PegWithHandle(), 10000, 1));
+  const IcpTarget other(PegTemplate());
   const IcpResult a = target_.Register(p_S, Isometry3::Identity(), params_);
   const IcpResult b = target_.Register(p_S, Isometry3::Identity(), params_);
   const IcpResult c = other.Register(p_S, Isometry3::Identity(), params_);
