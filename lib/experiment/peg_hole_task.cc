@@ -272,7 +272,11 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   // No overlap: the tip's footprint and the opening are disjoint (the alignment error exceeded
   // both half-widths); otherwise a peg that did not enter collided with the fixture around it.
   Failure geometric;
-  if (out.final_depth_m > 0.001 && inside)
+  const auto keyed = s.hole->parameters.find("keyed");
+  const Vector3 x_K_in_H = s.X_WH.linear().transpose() * X_WK_true.linear().col(0);
+  if (keyed != s.hole->parameters.end() && keyed->second > 0 && x_K_in_H.x() < 0 && inside)
+    geometric = Failure::kWrongWayRound;  // K's x against H's x: turned by more than 90°
+  else if (out.final_depth_m > 0.001 && inside)
     geometric = Failure::kJam;
   else if (out.final_lateral_m > opening + Inradius(s.peg->section_xy))
     geometric = Failure::kNoOverlap;

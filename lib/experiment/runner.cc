@@ -53,7 +53,7 @@ InstancePair BuildInstance(const Scenario& s, const InstanceSpec& spec, const st
   if (!spec.mesh_path.empty()) {
     p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3, objects_out);
   } else {
-    objects::PegParams params = spec.params ? *spec.params : objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.catalog);
+    objects::PegParams params = spec.params ? *spec.params : objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.catalog, CatalogDir(s.task));
     params.name = spec.name;
     p.peg = objects::MakePeg(params, objects_out);
   }
@@ -492,7 +492,7 @@ std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::str
                                                                   const std::string& objects_out) {
   if (method != "pose_6dof") return nullptr;  // the keypoint methods act on the detection
   const PoseBaselineSpec& spec = s.pose_6dof;
-  objects::PegParams params = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.template_catalog);
+  objects::PegParams params = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.template_catalog, CatalogDir(s.task));
   params.name = "template_" + spec.template_catalog;
   const objects::ObjectInstance templ = objects::MakePeg(params, objects_out);
   PoseEstimatorParams p;

@@ -27,7 +27,7 @@ const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
     "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "kpam2"};
-const std::vector<std::string> kTasks = {"peg_hole"};
+const std::vector<std::string> kTasks = {"peg_hole", "usb_port"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
 const std::vector<std::string> kMethodsNotYet = {};
 
@@ -95,14 +95,16 @@ std::string ResolvePath(const std::string& base_dir, const std::string& value) {
 // Lazily lists the catalog once; an unreadable catalog is reported once per instance that needs it.
 class Catalog {
  public:
-  explicit Catalog(std::string objects_dir) : objects_dir_(std::move(objects_dir)) {}
+  Catalog(std::string objects_dir, std::string category_dir)
+      : objects_dir_(std::move(objects_dir)), category_dir_(std::move(category_dir)) {}
   const std::string& dir() const { return objects_dir_; }
+  const std::string& category_dir() const { return category_dir_; }
   // The catalog's names, or nullptr with `problem` set.
   const std::vector<std::string>* Names(std::string* problem) {
     if (!listed_) {
       listed_ = true;
       try {
-        names_ = objects::ListCatalogPegs(objects_dir_);
+        names_ = objects::ListCatalogPegs(objects_dir_, category_dir_);
       } catch (const std::exception& e) {
         problem_ = e.what();
       }
@@ -113,6 +115,7 @@ class Catalog {
 
  private:
   std::string objects_dir_;
+  std::string category_dir_;
   bool listed_ = false;
   std::vector<std::string> names_;
   std::string problem_;
@@ -134,7 +137,7 @@ void ReadCatalogInstance(FieldReader& r, const Json& j, const std::string& ptr, 
     return;
   }
   try {
-    objects::LoadCatalogPeg(catalog.dir(), spec->catalog);
+    objects::LoadCatalogPeg(catalog.dir(), spec->catalog, catalog.category_dir());
   } catch (const std::exception& e) {
     r.Error(here, "catalog peg \"" + spec->catalog + "\" is invalid: " + e.what());
   }
@@ -238,7 +241,8 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
 // cannot judge (empty, not a closed surface, not convex, peg_end off the axis) or a hole that
 // cannot be made is reported here, before anything is written.
 void CheckInstanceObjects(FieldReader& r, const std::vector<InstanceSpec>& specs, const std::map<size_t, size_t>& clean,
-                          const objects::HoleParams* hole, const std::string& objects_dir) {
+                          const objects::HoleParams* hole, const std::string& objects_dir,
+                          const std::string& category_dir) {
   for (const auto& [i, k] : clean) {
     const InstanceSpec& spec = specs[k];
     const std::string ptr = Child("/instances", i);
@@ -247,7 +251,7 @@ void CheckInstanceObjects(FieldReader& r, const std::vector<InstanceSpec>& specs
       if (!spec.mesh_path.empty()) {
         peg = objects::BuildUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3);
       } else {
-        objects::PegParams params = spec.params ? *spec.params : objects::LoadCatalogPeg(objects_dir, spec.catalog);
+        objects::PegParams params = spec.params ? *spec.params : objects::LoadCatalogPeg(objects_dir, spec.catalog, category_dir);
         params.name = spec.name;
         peg = objects::BuildPeg(params);
       }
@@ -482,6 +486,8 @@ Json ParseFile(const std::string& path) {
 
 }  // namespace
 
+std::string CatalogDir(const std::string& task) { return task == "usb_port" ? "usb" : "pegs"; }
+
 Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   const Json root = ParseFile(path);
   InputErrors errors;
@@ -505,7 +511,7 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   r.Unsigned64(root, "", "seed", &s.seed);
 
   const std::string base_dir = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
-  Catalog catalog(objects_dir);
+  Catalog catalog(objects_dir, CatalogDir(s.task));
   std::map<size_t, size_t> instance_clean;  // /instances index → s.instances index
   ReadInstances(r, root, base_dir, catalog, &s.instances, &instance_clean);
   ReadGrasp(r, root, &s.grasp);
@@ -534,7 +540,8 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
                                      internal::FormatShortest(FromSi(s.hole.depth_m, Unit::kMm)) + " mm), got " +
                                      internal::FormatShortest(FromSi(s.success_depth_m, Unit::kMm)));
   }
-  CheckInstanceObjects(r, s.instances, instance_clean, hole_clean ? &s.hole : nullptr, catalog.dir());
+  CheckInstanceObjects(r, s.instances, instance_clean, hole_clean ? &s.hole : nullptr, catalog.dir(),
+                       catalog.category_dir());
   errors.ThrowIfAny();
   return s;
 }

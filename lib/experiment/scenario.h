@@ -87,7 +87,7 @@ struct Scenario {
   std::string source;                 // the file it was read from
   std::string name;
   std::string description;            // why these magnitudes, in words
-  std::string task = "peg_hole";
+  std::string task = "peg_hole";        // or "usb_port": the same insertion task on the USB category
   std::vector<InstanceSpec> instances;
   // trial i uses instance i % instances.size() (so every method sees every instance equally)
   GraspPerturbation grasp;
@@ -111,6 +111,10 @@ struct Scenario {
 // against `objects_dir` (the directory holding pegs/<name>.json). The key layout, units and
 // bounds are documented in scenarios/README.md. A top-level "kpam2" block is accepted and ignored.
 Scenario LoadScenario(const std::string& path, const std::string& objects_dir);
+
+// The catalog directory (under objects/) a task's instances come from: "pegs" for peg_hole,
+// "usb" for usb_port (USB drives: pegs with the standard USB-A plug, ports with their tongue).
+std::string CatalogDir(const std::string& task);
 
 // The scenario with every default filled in, as JSON text (stable key order, units in key names),
 // plus "kpam2": {"version", "git_revision"}. Loading it again gives the same Scenario.

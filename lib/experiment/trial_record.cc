@@ -35,6 +35,7 @@ constexpr FailureName kFailureNames[] = {
     {Failure::kError, "error"},
     {Failure::kCrash, "crash"},
     {Failure::kRegistrationFailed, "registration_failed"},
+    {Failure::kWrongWayRound, "wrong_way_round"},
 };
 
 // Appends "key": value pairs in call order; one line, no spaces.

@@ -25,6 +25,7 @@ enum class Failure {
   kError,                 // an exception inside a method (or its trial's setup)
   kCrash,                 // the trial's process died (kpam2 run --isolate): signal or exit status in failure_detail
   kRegistrationFailed,    // the method's perception gave no estimate (pose_6dof: ICP did not converge)
+  kWrongWayRound,         // a keyed fixture (USB port): the plug ended turned by more than 90° about its axis
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument

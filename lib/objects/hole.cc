@@ -59,7 +59,16 @@ ObjectInstance BuildHoleFor(const ObjectInstance& peg, const HoleParams& params)
   }
   const Isometry3 X_KO = X_OPegEnd.inverse();  // K = peg_end
   Polygon2 section;
-  for (const Vector2d& p : peg.section_xy) section.push_back((X_KO * Vector3(p.x(), p.y(), 0)).head<2>());
+  Polygon2 section_K;
+  for (const Vector2d& p : peg.section_xy) section_K.push_back((X_KO * Vector3(p.x(), p.y(), 0)).head<2>());
+  // Inserted, K's y is H's −y (R_HK = Rx(π)): the opening is the section's mirror image, kept
+  // counter-clockwise and starting with the image of the first facet (for a section symmetric
+  // about x that is the section itself, vertex for vertex).
+  const int n_section = static_cast<int>(section_K.size());
+  for (int i = 0; i < n_section; ++i) {
+    const Vector2d& v = section_K[((1 - i) % n_section + n_section) % n_section];
+    section.emplace_back(v.x(), -v.y());
+  }
   if (!IsConvexCcw(section, 1e-9) || !(Area(section) > 0)) {
     throw std::invalid_argument(who + "the peg's section is degenerate (needs a convex counter-clockwise polygon)");
   }
@@ -87,10 +96,21 @@ ObjectInstance BuildHoleFor(const ObjectInstance& peg, const HoleParams& params)
   const SectionBox floor{footprint.center(), 0, footprint.sizes()};
   hole.collision.push_back(BoxGeometry(floor, -depth - params.base_m, -depth, kHoleColour));
 
+  const bool keyed = peg.category == "usb_plug";
+  if (keyed) {
+    // The port's tongue: stands from the floor in the half of the opening that meets the plug's
+    // free half (the plug's +y half in K is H's −y half), kUsbPortTongueMarginM clear of it.
+    const double hx = 0.5 * kUsbShellWidthM - kUsbShellWallM - kUsbPortTongueMarginM;
+    const double y0 = -(0.5 * kUsbShellDepthM - kUsbShellWallM) + kUsbPortTongueMarginM;
+    const double y1 = kUsbTongueGapM - kUsbPortTongueMarginM;
+    const SectionBox tongue{Vector2d(0, 0.5 * (y0 + y1)), 0, Vector2d(2 * hx, y1 - y0)};
+    hole.collision.push_back(BoxGeometry(tongue, -depth, -kUsbPortTongueRecessM, Eigen::Vector4d(0.93, 0.93, 0.93, 1)));
+  }
   hole.keypoints["hole_top"] = Isometry3::Identity();
   const Vector2d ex = Extent(opening, Vector2d::UnitX()), ey = Extent(opening, Vector2d::UnitY());
   hole.parameters = {
       {"clearance_m", params.clearance_m},
+      {"keyed", keyed ? 1.0 : 0.0},
       {"depth_m", depth},
       {"chamfer_m", c},
       {"chamfer_layers", static_cast<double>(layers)},

@@ -23,6 +23,7 @@ const Eigen::Vector4d kSquareColour(0.93, 0.57, 0.20, 1.0);     // amber
 const Eigen::Vector4d kRectangleColour(0.30, 0.69, 0.47, 1.0);  // green
 const Eigen::Vector4d kRoundColour(0.27, 0.53, 0.85, 1.0);      // blue
 const Eigen::Vector4d kPolygonColour(0.72, 0.40, 0.78, 1.0);    // violet
+const Eigen::Vector4d kUsbColour(0.20, 0.22, 0.26, 1.0);        // a dark plastic housing
 
 std::string Mm(double m) {
   char buf[32];
@@ -33,6 +34,7 @@ std::string Mm(double m) {
 bool InRange(double v, double lo, double hi) { return v >= lo - kRangeSlackM && v <= hi + kRangeSlackM; }
 
 double SectionDepth(const PegParams& p) {
+  if (p.section == Section::kUsbA) return kUsbShellDepthM;
   return p.section == Section::kRectangle && p.depth_m > 0 ? p.depth_m : p.width_m;
 }
 
@@ -46,6 +48,8 @@ SectionShape PegSection(const PegParams& p) {
       return RegularSection(RoundFacetCount(p.width_m), 0.5 * p.width_m);
     case Section::kPolygon:
       return RegularSection(p.sides, 0.5 * p.width_m);
+    case Section::kUsbA:
+      return RectangleSection(kUsbShellWidthM, kUsbShellDepthM);
   }
   throw std::invalid_argument("unknown section");
 }
@@ -56,6 +60,7 @@ Eigen::Vector4d ColourOf(Section s) {
     case Section::kRectangle: return kRectangleColour;
     case Section::kRound: return kRoundColour;
     case Section::kPolygon: return kPolygonColour;
+    case Section::kUsbA: return kUsbColour;
   }
   return kSquareColour;
 }
@@ -134,15 +139,16 @@ std::string ToString(Section section) {
     case Section::kRectangle: return "rectangle";
     case Section::kRound: return "round";
     case Section::kPolygon: return "polygon";
+    case Section::kUsbA: return "usb_a";
   }
   return "?";
 }
 
 Section SectionFromString(const std::string& s) {
-  for (Section v : {Section::kSquare, Section::kRectangle, Section::kRound, Section::kPolygon}) {
+  for (Section v : {Section::kSquare, Section::kRectangle, Section::kRound, Section::kPolygon, Section::kUsbA}) {
     if (ToString(v) == s) return v;
   }
-  throw std::invalid_argument("unknown section \"" + s + "\"; expected square, rectangle, round or polygon");
+  throw std::invalid_argument("unknown section \"" + s + "\"; expected square, rectangle, round, polygon or usb_a");
 }
 
 std::string ToString(HandleShape shape) {
@@ -183,12 +189,20 @@ std::vector<PegParamProblem> CheckPegParams(const PegParams& p) {
     }
     return true;
   };
-  const bool width_ok = range("width_mm", "width", p.width_m, kMinPegWidthM, kMaxPegWidthM);
+  if (p.section == Section::kUsbA) {
+    const PegParams u = WithUsbAConnector(p);
+    if (std::abs(p.width_m - u.width_m) > kRangeSlackM || std::abs(p.length_m - u.length_m) > kRangeSlackM ||
+        std::abs(p.depth_m - u.depth_m) > kRangeSlackM || p.chamfer_m != 0) {
+      out.push_back({"section", "a usb_a plug has the standard's dimensions (12.0 × 4.5 mm, 12 mm long, no chamfer)"});
+    }
+  }
+  const bool usb = p.section == Section::kUsbA;
+  const bool width_ok = usb || range("width_mm", "width", p.width_m, kMinPegWidthM, kMaxPegWidthM);
   bool depth_ok = true;
   if (p.section == Section::kRectangle && p.depth_m != 0) {
     depth_ok = range("depth_mm", "depth", p.depth_m, kMinPegWidthM, kMaxPegWidthM);
   }
-  range("length_mm", "length", p.length_m, kMinPegLengthM, kMaxPegLengthM);
+  if (!usb) range("length_mm", "length", p.length_m, kMinPegLengthM, kMaxPegLengthM);
   const bool sides_ok = p.section != Section::kPolygon || (p.sides >= kMinPolygonSides && p.sides <= kMaxPolygonSides);
   if (!sides_ok) {
     out.push_back({"sides", "a polygon has " + std::to_string(kMinPolygonSides) + " to " +
@@ -197,7 +211,7 @@ std::vector<PegParamProblem> CheckPegParams(const PegParams& p) {
   const double narrow = std::min(p.width_m, SectionDepth(p));
   if (!(p.chamfer_m >= 0)) {
     out.push_back({"chamfer_mm", "chamfer " + Mm(p.chamfer_m) + " mm must be ≥ 0"});
-  } else if (width_ok && depth_ok && !(p.chamfer_m < narrow / 4)) {
+  } else if (!usb && width_ok && depth_ok && !(p.chamfer_m < narrow / 4)) {
     out.push_back({"chamfer_mm", "chamfer " + Mm(p.chamfer_m) + " mm must be less than a quarter of the width (" +
                                      Mm(narrow / 4) + " mm)"});
   }
@@ -259,8 +273,27 @@ ObjectInstance BuildPegAndSolids(const PegParams& params, std::vector<Solid>* so
   peg.rgba = ColourOf(params.section);
   peg.section_xy = polygon;
 
+  const bool usb = params.section == Section::kUsbA;
+  std::vector<Solid> connector;  // kUsbA: the shell walls and the tongue, exact boxes
+  if (usb) {
+    // Shell: four walls around the 12.0 × 4.5 opening; tongue: the −y half inside, recessed.
+    peg.category = "usb_plug";
+    const double hx = 0.5 * kUsbShellWidthM, hy = 0.5 * kUsbShellDepthM, t = kUsbShellWallM;
+    const Eigen::Vector4d steel(0.78, 0.79, 0.81, 1.0);
+    auto add = [&](double x0, double x1, double y0, double y1, double z0, double z1, const Eigen::Vector4d& rgba) {
+      const SectionBox b{Vector2d(0.5 * (x0 + x1), 0.5 * (y0 + y1)), 0, Vector2d(x1 - x0, y1 - y0)};
+      peg.collision.push_back(BoxGeometry(b, z0, z1, rgba));
+      connector.push_back(SolidOf(peg.collision.back()));
+    };
+    add(-hx, hx, hy - t, hy, -L, 0, steel);                  // +y wall
+    add(-hx, hx, -hy, -hy + t, -L, 0, steel);                // −y wall
+    add(hx - t, hx, -hy + t, hy - t, -L, 0, steel);          // +x wall
+    add(-hx, -hx + t, -hy + t, hy - t, -L, 0, steel);        // −x wall
+    add(-hx + t, hx - t, -hy + t, -kUsbTongueGapM, -L, -kUsbPlugTongueRecessM, Eigen::Vector4d(0.95, 0.95, 0.95, 1));
+  }
   // Collision: the prism, then the chamfer layers from the tip back, each a full decomposition.
-  for (const SectionBox& b : Decompose(section)) peg.collision.push_back(BoxGeometry(b, -L, -c, peg.rgba));
+  if (!usb)
+    for (const SectionBox& b : Decompose(section)) peg.collision.push_back(BoxGeometry(b, -L, -c, peg.rgba));
   for (int i = 0; i < layers; ++i) {
     const double h = c / layers;
     for (const SectionBox& b : Decompose(Offset(section, -(c - i * h)))) {
@@ -273,7 +306,9 @@ ObjectInstance BuildPegAndSolids(const PegParams& params, std::vector<Solid>* so
 
   // Exact solids: the body (prism, frustum) and the handle.
   std::vector<Solid> solids;
-  if (c > 0) {
+  if (usb) {
+    solids = connector;
+  } else if (c > 0) {
     solids.push_back(LoftSolid({polygon, polygon, ToPolygon(Offset(section, -c))}, {-L, -c, 0}));
   } else {
     solids.push_back(LoftSolid({polygon, polygon}, {-L, 0}));
@@ -317,6 +352,16 @@ ObjectInstance BuildPegAndSolids(const PegParams& params, std::vector<Solid>* so
 }
 
 }  // namespace
+
+PegParams WithUsbAConnector(PegParams p) {
+  p.section = Section::kUsbA;
+  p.width_m = kUsbShellWidthM;
+  p.depth_m = kUsbShellDepthM;
+  p.length_m = kUsbShellLengthM;
+  p.chamfer_m = 0;
+  p.sides = 4;
+  return p;
+}
 
 ObjectInstance BuildPeg(const PegParams& params) {
   std::vector<Solid> solids;

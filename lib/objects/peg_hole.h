@@ -16,13 +16,30 @@
 
 namespace kpam2::objects {
 
-enum class Section { kSquare, kRectangle, kRound, kPolygon };
+// kUsbA: the USB port category (Table I row 4) as pegs whose insertable part is the standard USB-A
+// plug (see below) and whose handle is the drive's housing.
+enum class Section { kSquare, kRectangle, kRound, kPolygon, kUsbA };
 std::string ToString(Section section);
 Section SectionFromString(const std::string& s);  // throws std::invalid_argument
 
 enum class HandleShape { kNone, kBox, kCylinder, kTee };
 std::string ToString(HandleShape shape);
 HandleShape HandleShapeFromString(const std::string& s);
+
+// The USB-A plug (standard dimensions): a steel shell 12.0 × 4.5 mm (x × y), 12 mm long, with a
+// plastic tongue filling the shell's −y half inside (from 1 mm behind the opening), the +y half
+// left free for the port's tongue. In the collision model the shell walls are kUsbShellWallM thick
+// (the 0.3 mm sheet, thickened so that no contact can tunnel through it at 1 ms steps). The port
+// (MakeHoleFor of such a peg) has the shell's opening plus the clearance, kUsbPortDepthM deep
+// unless the hole params say otherwise, and its own tongue standing in the opening's half that
+// meets the plug's free half: only the right way round lets the plug in past kUsbWrongWayDepthM.
+constexpr double kUsbShellWidthM = 0.0120, kUsbShellDepthM = 0.0045, kUsbShellLengthM = 0.0120;
+constexpr double kUsbShellWallM = 0.0004;
+constexpr double kUsbPlugTongueRecessM = 0.0010;   // the plug's tongue starts this far behind the opening
+constexpr double kUsbTongueGapM = 0.0001;          // the plug tongue's face stops this short of the axis (−y side)
+constexpr double kUsbPortTongueMarginM = 0.00015;  // port tongue to the plug's free slot, each side
+constexpr double kUsbPortTongueRecessM = 0.0025;   // the port tongue's top is this far below the opening
+constexpr double kUsbWrongWayDepthM = kUsbPortTongueRecessM + kUsbPlugTongueRecessM;
 
 struct PegParams {
   std::string name;
@@ -91,6 +108,10 @@ int RoundFacetCount(double width_m);
 // (peg_end = identity, handle = X_OG_nominal); creates out_dir if needed. `name`: letters, digits,
 // '_', '-', '.', not starting with '.'.
 ObjectInstance MakePeg(const PegParams& params, const std::string& out_dir);
+
+// `params` with the USB-A plug's fixed dimensions (width, depth, length; no chamfer, no sides):
+// what kUsbA pegs are built with.
+PegParams WithUsbAConnector(PegParams params);
 // MakePeg without writing anything: the same instance, render_mesh_path empty (to check that a peg
 // can be built, e.g. while validating a scenario). Throws as MakePeg does.
 ObjectInstance BuildPeg(const PegParams& params);
@@ -110,8 +131,9 @@ int ChamferLayerCount(double chamfer_m);
 // Builds the hole fixture for `peg` (same section, same facet orientation) as a ring of boxes and a
 // floor. Throws std::invalid_argument when the hole cannot be built (clearance ≤ 0, …).
 //
-// The opening is peg.section_xy expressed in the peg's peg_end frame (whose z must be O's z),
-// every facet moved outward by clearance/2. Wall box k has its inner face on facet k of the
+// The opening is peg.section_xy expressed in the peg's peg_end frame (whose z must be O's z) and
+// mirrored in y, as it appears in the hole frame when inserted (R_HK = Rx(π)), every facet moved
+// outward by clearance/2. A usb_plug (section kUsbA) gets the port's tongue as well. Wall box k has its inner face on facet k of the
 // opening, reaches wall_m outward and runs past both ends of the facet by wall_m · tan(φ/2)
 // (φ the turn of the normal at that vertex), which closes the mitred corner; nothing enters the
 // opening. Walls span z ∈ [−depth_m, 0], the floor z ∈ [−depth_m − base_m, −depth_m] under the

@@ -156,6 +156,12 @@ PegParams PegParamsFromJson(const Json& j, const std::string& file, const std::s
       }
     }
   }
+  if (p.section == Section::kUsbA && !r.bad.count("section")) {
+    for (const char* key : {"width_mm", "depth_mm", "length_mm", "chamfer_mm"}) {
+      if (j.contains(key) && !r.bad.count(key)) r.Error(key, "fixed by the USB-A standard for section \"usb_a\"");
+    }
+    p = WithUsbAConnector(p);
+  }
   if (r.bad.count("section") || r.bad.count("sides")) return p;  // ranges depend on the section
   for (const PegParamProblem& pr : CheckPegParams(p)) {
     if (!r.bad.count(pr.key)) errors.Add(file, r.Here(pr.key), pr.message);
@@ -167,10 +173,12 @@ Json PegParamsToJson(const PegParams& p) {
   Json j;
   j["section"] = ToString(p.section);
   if (p.section == Section::kPolygon) j["sides"] = p.sides;
-  j["width_mm"] = ToMm(p.width_m);
-  if (p.section == Section::kRectangle) j["depth_mm"] = ToMm(p.depth_m);
-  j["length_mm"] = ToMm(p.length_m);
-  j["chamfer_mm"] = ToMm(p.chamfer_m);
+  if (p.section != Section::kUsbA) {  // usb_a: the standard's dimensions
+    j["width_mm"] = ToMm(p.width_m);
+    if (p.section == Section::kRectangle) j["depth_mm"] = ToMm(p.depth_m);
+    j["length_mm"] = ToMm(p.length_m);
+    j["chamfer_mm"] = ToMm(p.chamfer_m);
+  }
   j["handle"] = ToString(p.handle);
   if (p.handle != HandleShape::kNone) {
     j["handle_size_mm"] = {ToMm(p.handle_size_m.x()), ToMm(p.handle_size_m.y()), ToMm(p.handle_size_m.z())};
@@ -180,8 +188,8 @@ Json PegParamsToJson(const PegParams& p) {
   return j;
 }
 
-PegParams LoadCatalogPeg(const std::string& objects_dir, const std::string& name) {
-  const std::string file = (std::filesystem::path(objects_dir) / "pegs" / (name + ".json")).string();
+PegParams LoadCatalogPeg(const std::string& objects_dir, const std::string& name, const std::string& category_dir) {
+  const std::string file = (std::filesystem::path(objects_dir) / category_dir / (name + ".json")).string();
   std::ifstream in(file);
   if (!in) throw InputError(file, "", "cannot open the catalog peg \"" + name + "\"");
   Json root;
@@ -215,8 +223,8 @@ PegParams LoadCatalogPeg(const std::string& objects_dir, const std::string& name
   return p;
 }
 
-std::vector<std::string> ListCatalogPegs(const std::string& objects_dir) {
-  const std::filesystem::path dir = std::filesystem::path(objects_dir) / "pegs";
+std::vector<std::string> ListCatalogPegs(const std::string& objects_dir, const std::string& category_dir) {
+  const std::filesystem::path dir = std::filesystem::path(objects_dir) / category_dir;
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) throw InputError(dir.string(), "", "not a directory (the peg catalog)");
   std::vector<std::string> names;

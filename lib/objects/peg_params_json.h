@@ -1,5 +1,5 @@
 // PegParams ⇄ JSON, shared by the object catalog (objects/pegs/<name>.json) and inline instance
-// parameters in scenarios. Keys carry units: {"section": "square"|"rectangle"|"round"|"polygon",
+// parameters in scenarios. Keys carry units: {"section": "square"|"rectangle"|"round"|"polygon"|"usb_a",
 // "sides": 6, "width_mm": 20, "depth_mm": 0, "length_mm": 80, "chamfer_mm": 0,
 // "handle": "box"|"cylinder"|"tee"|"none", "handle_size_mm": [30, 20, 40], "handle_offset_mm": 0,
 // "density_kg_m3": 1240}. Missing keys take the PegParams defaults.
@@ -21,9 +21,11 @@ PegParams PegParamsFromJson(const nlohmann::json& j, const std::string& file, co
                             InputErrors& errors);
 nlohmann::json PegParamsToJson(const PegParams& params);
 
-// The catalog: objects/pegs/<name>.json holds {"name": …, "params": {…}, "notes": "…"}.
+// The catalog: objects/<category_dir>/<name>.json holds {"name": …, "params": {…}, "notes": "…"};
+// category_dir "pegs" (the peg-hole task) or "usb" (USB drives: section "usb_a").
 // Throws InputError naming the file when missing or bad.
-PegParams LoadCatalogPeg(const std::string& objects_dir, const std::string& name);
-std::vector<std::string> ListCatalogPegs(const std::string& objects_dir);
+PegParams LoadCatalogPeg(const std::string& objects_dir, const std::string& name,
+                         const std::string& category_dir = "pegs");
+std::vector<std::string> ListCatalogPegs(const std::string& objects_dir, const std::string& category_dir = "pegs");
 
 }  // namespace kpam2::objects

@@ -204,7 +204,8 @@ TEST(Hole, OpeningIsExpressedInThePegEndFrame) {
   const ObjectInstance hole = MakeHoleFor(peg, HoleParams(), dir);
   for (const Vector2d& p : peg.section_xy) {
     const Vector2d p_K = (X_OPegEnd.inverse() * Vector3(p.x(), p.y(), 0)).head<2>();
-    EXPECT_NEAR(SignedDistance(hole.section_xy, p_K), -0.0001, 1e-15);
+    // Inserted (R_HK = Rx(π)) the point is at (x, −y) in H: 0.1 mm inside the opening.
+    EXPECT_NEAR(SignedDistance(hole.section_xy, Vector2d(p_K.x(), -p_K.y())), -0.0001, 1e-15);
   }
   peg.keypoints["peg_end"].rotate(Eigen::AngleAxisd(0.1, Vector3::UnitX()));
   EXPECT_THROW(MakeHoleFor(peg, HoleParams(), dir), std::invalid_argument);

@@ -111,7 +111,7 @@ TEST(PegParamsJson, EveryProblemIsReportedWithFileAndPointer) {
       {R"({"width_mm": "20"})", "/width_mm", "expected a number of millimetres"},
       {R"({"width_mm": 40})", "/width_mm", "out of range [8, 30] mm"},
       {R"({"length_mm": 20})", "/length_mm", "out of range [40, 150] mm"},
-      {R"({"section": "hexagon"})", "/section", "expected square, rectangle, round or polygon"},
+      {R"({"section": "hexagon"})", "/section", "expected square, rectangle, round, polygon or usb_a"},
       {R"({"section": 6})", "/section", "expected square"},
       {R"({"section": "polygon", "sides": 9})", "/sides", "3 to 8 sides"},
       {R"({"section": "polygon", "sides": 6.5})", "/sides", "expected an integer"},

@@ -1,0 +1,77 @@
+// Physical facts about the USB category: the standard plug fits its port the right way round only.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "objects/peg_hole.h"
+#include "objects/peg_params_json.h"
+#include "robot/robot_model.h"
+#include "sim/world.h"
+
+namespace kpam2 {
+namespace {
+
+sim::BodySpec Body(const objects::ObjectInstance& o, const Isometry3& X_WO) {
+  sim::BodySpec b;
+  b.name = o.name;
+  b.collision = o.collision;
+  b.inertia = o.inertia;
+  b.X_WO = X_WO;
+  b.friction = 0.3;
+  return b;
+}
+
+struct Drop {
+  double depth_m;   // how deep the plug's tip ended below the port's opening
+  double yaw_rad;   // the plug turned about the port axis by this at the end
+};
+
+// Drops a USB drive, tip down, from 1 mm above its port, aligned, turned by `yaw` about the axis.
+Drop DropPlug(double yaw) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "kpam2_usb_port_test").string();
+  objects::PegParams p = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", "usb_stick_classic", "usb");
+  const objects::ObjectInstance plug = objects::MakePeg(p, dir);
+  objects::HoleParams hp;
+  hp.depth_m = 0.014;
+  const objects::ObjectInstance port = objects::MakeHoleFor(plug, hp, dir);
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  sim::World world(m, Isometry3::Identity(), sim::WorldParams{});
+  Isometry3 X_WH = Isometry3::Identity();
+  X_WH.translation() = Vector3(0.6, -0.3, hp.depth_m + hp.base_m);
+  world.AddBody(Body(port, X_WH));
+  Isometry3 X_WP = X_WH;  // the plug's frame: tip centre, z out of the tip (down)
+  X_WP.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
+                  Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  X_WP.translation() += Vector3(0, 0, 0.001);
+  const int body = world.AddBody(Body(plug, X_WP));
+  for (int i = 0; i < 1500; ++i) world.Step();
+  const Isometry3 X_HP = X_WH.inverse() * world.BodyPose(body);
+  return {-X_HP.translation().z(), std::atan2(X_HP.linear()(1, 0), X_HP.linear()(0, 0))};
+}
+
+TEST(UsbPort, ThePlugGoesInTheRightWayRoundUntilTheHousingMeetsThePort) {
+  const Drop d = DropPlug(0.0);
+  EXPECT_NEAR(d.depth_m, objects::kUsbShellLengthM, 0.0003);  // housing face on the port face
+}
+
+TEST(UsbPort, TurnedOverTheTonguesMeetAndThePlugStaysOut) {
+  const Drop d = DropPlug(M_PI);
+  EXPECT_NEAR(d.depth_m, objects::kUsbWrongWayDepthM, 0.0005);  // plug tongue on the port tongue
+  EXPECT_GT(std::abs(d.yaw_rad), M_PI / 2);
+}
+
+TEST(UsbPort, PlugsHaveTheStandardShellWhateverTheHousing) {
+  const std::string objects_dir = std::string(KPAM2_SOURCE_DIR) + "/objects";
+  const auto names = objects::ListCatalogPegs(objects_dir, "usb");
+  ASSERT_GE(names.size(), 8u);
+  for (const std::string& name : names) {
+    const objects::ObjectInstance plug = objects::BuildPeg(objects::LoadCatalogPeg(objects_dir, name, "usb"));
+    EXPECT_EQ(plug.category, "usb_plug") << name;
+    EXPECT_NEAR(plug.parameters.at("extent_x_m"), objects::kUsbShellWidthM, 1e-12) << name;
+    EXPECT_NEAR(plug.parameters.at("extent_y_m"), objects::kUsbShellDepthM, 1e-12) << name;
+    EXPECT_GT(plug.inertia.mass, 0.002) << name;
+  }
+}
+
+}  // namespace
+}  // namespace kpam2
