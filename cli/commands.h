@@ -39,6 +39,6 @@ int RunRobotInfo(const std::string& urdf);
 int RunRun(const RunOptions& options);
 int RunMerge(const MergeOptions& options);
 int RunValidate(const std::string& scenario);
-int RunTable(const std::vector<std::string>& dirs);
+int RunTable(const std::vector<std::string>& dirs, const std::string& out_dir);
 
 }  // namespace kpam2::cli

@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> table_dirs;
   CLI::App* table_cmd = app.add_subcommand("table", "Rebuild the tables from one or more result directories");
   table_cmd->add_option("dirs", table_dirs, "Directories holding trials.jsonl")->required();
+  std::string table_out;
+  table_cmd->add_option("--out", table_out, "Also write table.md, table.csv, table.tex (and table_instances.csv) here (created)");
 
   std::string urdf;
   CLI::App* robot_cmd = app.add_subcommand("robot", "Load a robot URDF, check it and print its joints");
@@ -68,7 +70,7 @@ int main(int argc, char** argv) {
     if (*run_cmd) return kpam2::cli::RunRun(run);
     if (*merge_cmd) return kpam2::cli::RunMerge(merge);
     if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
-    if (*table_cmd) return kpam2::cli::RunTable(table_dirs);
+    if (*table_cmd) return kpam2::cli::RunTable(table_dirs, table_out);
   } catch (const kpam2::InputError& e) {
     std::fprintf(stderr, "kpam2: error: %s\n", e.what());
     return 2;

@@ -138,8 +138,12 @@ int RunMerge(const MergeOptions& o) {
   return 0;
 }
 
-int RunTable(const std::vector<std::string>& dirs) {
-  const auto records = experiment::ReadTrials(dirs);
+int RunTable(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  const auto records = experiment::ReadTrials(dirs);  // every input checked before anything is written
+  if (!out_dir.empty()) {
+    std::filesystem::create_directories(out_dir);
+    experiment::WriteTables(records, out_dir);
+  }
   std::printf("%s", experiment::FormatTableMarkdown(records).c_str());
   return 0;
 }

@@ -298,6 +298,57 @@ std::string EstimateErrorMarkdown(const std::vector<TrialRecord>& records, const
   return s;
 }
 
+// Exact two-sided McNemar test: b and c are the discordant pairs; p = P(min(b, c) or fewer of b + c
+// fair coin flips land one way, doubled, at most 1.
+double McNemarExactP(int b, int c) {
+  const int n = b + c, k = std::min(b, c);
+  if (n == 0) return 1.0;
+  double p = 0, term = std::pow(0.5, n);  // C(n, 0) / 2^n
+  for (int i = 0; i <= k; ++i) {
+    p += term;
+    term *= static_cast<double>(n - i) / (i + 1);
+  }
+  return std::min(1.0, 2 * p);
+}
+
+// Paired comparison of the closed loop against each baseline on the same draws (trial i of both
+// methods shares its instance, grasp, placement and detection noise).
+std::string PairedTestMarkdown(const std::vector<TrialRecord>& records, const ResultTables& t) {
+  std::map<std::pair<std::string, std::string>, std::map<int, bool>> outcome;  // (task, method) → trial → success
+  for (const TrialRecord& r : records) outcome[{r.task, r.method}][r.trial] = r.success;
+  std::string s;
+  for (const auto& row : t.tasks) {
+    const auto ours = outcome.find({row.task, "closed_loop"});
+    if (ours == outcome.end()) continue;
+    for (const auto& m : t.methods) {
+      if (m == "closed_loop") continue;
+      const auto other = outcome.find({row.task, m});
+      if (other == outcome.end()) continue;
+      int pairs = 0, only_ours = 0, only_other = 0;  // successes of one method where the other failed
+      for (const auto& [trial, ok] : ours->second) {
+        const auto o = other->second.find(trial);
+        if (o == other->second.end()) continue;
+        ++pairs;
+        only_ours += ok && !o->second;
+        only_other += !ok && o->second;
+      }
+      if (pairs == 0) continue;
+      if (s.empty()) {
+        s = "\n## Paired comparison on the same draws (exact McNemar test)\n\n";
+        s += "Trials of the same index share instance, grasp, placement and detection noise.\n\n";
+        s += "| Task | Closed loop vs | Pairs | Only closed loop succeeded | Only the baseline succeeded | p (two-sided) |\n";
+        s += "|---|---|---|---|---|---|\n";
+      }
+      char p[32];
+      std::snprintf(p, sizeof p, "%.2g", McNemarExactP(only_ours, only_other));
+      s += "| " + MarkdownEscape(TaskDisplayName(row.task)) + " | " + MarkdownEscape(MethodDisplayName(m)) + " | " +
+           std::to_string(pairs) + " | " + std::to_string(only_ours) + " | " + std::to_string(only_other) + " | " + p +
+           " |\n";
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
 std::string FormatTableMarkdown(const std::vector<TrialRecord>& records) {
@@ -335,6 +386,7 @@ std::string FormatTableMarkdown(const std::vector<TrialRecord>& records) {
     s += "| " + MarkdownEscape(TaskDisplayName(row.task)) + " | " + (row.tuned_on ? "tuned on" : "not tuned on") +
          " (" + std::to_string(n) + (n == 1 ? " instance" : " instances") + ") |" + MarkdownCells(row, t.methods, true);
   }
+  s += PairedTestMarkdown(records, t);
   s += EstimateErrorMarkdown(records, t);
   return s;
 }

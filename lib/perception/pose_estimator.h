@@ -32,14 +32,18 @@ struct PoseEstimatorParams {
   int max_cloud_points = 5000;           // the observed cloud is thinned to at most this many
   int min_cloud_points = 200;            // fewer observed points: no estimate
   // The template differs from the instance by design, so a fit is accepted when ICP settled
-  // without diverging even if it explains only part of the cloud (fitness ≥ 0.25, RMSE ≤ 3 mm): a
-  // pose pipeline acts on its best fit, and what the mismatch costs shows in the trial.
+  // without running away even if it explains only part of the cloud (fitness ≥ 0.25, RMSE ≤ 3 mm):
+  // a pose pipeline acts on its best fit, and what the mismatch costs shows in the trial.
   IcpParams icp = BaselineIcpParams();
   static IcpParams BaselineIcpParams() {
     IcpParams p;
     p.max_iterations_per_stage = 60;
     p.min_fitness = 0.25;
     p.max_rmse_m = 0.003;
+    // A round instance may turn freely about its axis against the template: no bound on the
+    // rotation ICP makes from the keypoint start, only on the translation.
+    p.max_correction_rad = M_PI;
+    p.max_correction_m = 0.03;
     return p;
   }
 };

@@ -261,3 +261,20 @@ TEST(Tables, EstimateErrorSectionHasMediansPerInstanceAndMethod) {
 
 }  // namespace
 }  // namespace kpam2::experiment
+
+namespace kpam2::experiment {
+namespace {
+
+// The paired test counts discordant pairs by trial index and gives the exact McNemar p-value:
+// 10 pairs where only the closed loop succeeded and none the other way: p = 2 / 2^10.
+TEST(Tables, PairedTestUsesTheSameDrawsAndTheExactMcNemarPValue) {
+  std::vector<TrialRecord> records;
+  AddTrials(&records, "peg_hole", "closed_loop", 12, {Failure::kJam});  // trial 0 fails
+  AddTrials(&records, "peg_hole", "open_loop", 11, Repeat({{Failure::kJam, 11}}));  // all fail
+  const std::string md = FormatTableMarkdown(records);
+  // Pairs: trials 0..10; only closed loop succeeded in 1..10 (10), never the other way.
+  EXPECT_NE(md.find("| Printed peg-hole | Open-loop baseline | 11 | 10 | 0 | 0.002 |"), std::string::npos) << md;
+}
+
+}  // namespace
+}  // namespace kpam2::experiment
