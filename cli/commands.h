@@ -22,6 +22,8 @@ struct RunOptions {
   std::string shard;     // "I/N": only that slice of the trial list; empty: all trials
   bool resume = false;   // keep the finished trials in out_dir, run the rest
   bool overwrite = false;  // replace results already in out_dir
+  std::string log;         // "all" or comma-separated trial ids: per-trial time series into out_dir/logs
+  int log_every = 10;      // a log row every this many control steps
 };
 
 struct MergeOptions {

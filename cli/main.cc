@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   CLI::Option* resume = run_cmd->add_flag("--resume", run.resume, "Continue the run in --out: keep its finished trials, run the rest");
   CLI::Option* overwrite = run_cmd->add_flag("--overwrite", run.overwrite, "Replace the results already in --out");
   resume->excludes(overwrite);
+  run_cmd->add_option("--log", run.log,
+                      "Per-trial time series (CSV) into OUT/logs: 'all' or trial ids such as closed_loop/3,open_loop/3");
+  run_cmd->add_option("--log-every", run.log_every, "A log row every N control steps (1 ms each)")->check(CLI::Range(1, 100000));
   run.program = argc > 0 ? argv[0] : "kpam2";
 
   kpam2::cli::MergeOptions merge;

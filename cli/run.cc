@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
+#include <set>
 #include <filesystem>
 
 #include "cli/commands.h"
@@ -99,6 +100,24 @@ int RunRun(const RunOptions& o) {
   ro.progress = !o.quiet;
   ro.threads = o.threads;
   ro.isolate = o.isolate;
+  if (o.log == "all") {
+    ro.log_all = true;
+  } else if (!o.log.empty()) {
+    std::set<std::string> ids;
+    for (const experiment::Job& j : experiment::ListJobs(s.methods)) ids.insert(j.id());
+    size_t start = 0;
+    while (start <= o.log.size()) {
+      const size_t comma = std::min(o.log.find(',', start), o.log.size());
+      const std::string id = o.log.substr(start, comma - start);
+      if (!ids.count(id)) {
+        throw InputError("", "--log", "'" + id + "' is not a trial of " + o.scenario + " (ids look like " +
+                                          (ids.empty() ? std::string("closed_loop/0") : *ids.begin()) + "), or use 'all'");
+      }
+      ro.log_ids.push_back(id);
+      start = comma + 1;
+    }
+  }
+  ro.log_every = o.log_every;
   ro.existing = o.resume      ? experiment::ExistingResults::kResume
                 : o.overwrite ? experiment::ExistingResults::kOverwrite
                               : experiment::ExistingResults::kRefuse;

@@ -223,7 +223,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
       world.Step();
       out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
       ++out.steps;
-      if (s.on_step) s.on_step(world, a);
+      if (s.on_step) s.on_step(world, StepRecord{r.time_s, &in, &a, r.F_S_S});
 
       // What the physics did this step.
       // The net contact force on the tool side (peg and gripper), as the wrist sensor would see it.

@@ -33,6 +33,14 @@ struct GraspedEstimate {
 using GraspedEstimator = std::function<GraspedEstimate(const sim::World& world, int object_link, const Isometry3& X_WG,
                                                        const Isometry3& X_GK_detected)>;
 
+// What one control step saw and did: the agent's input and output and the raw wrist reading.
+struct StepRecord {
+  double t_s = 0;                      // trial time at the start of the step
+  const AgentInput* input = nullptr;   // keypoints and wrench at K, in N / K
+  const AgentOutput* output = nullptr; // the command, in N
+  Vector6 F_S_S = Vector6::Zero();     // the wrist sensor's reading [τ; f] at S, in S
+};
+
 struct PegHoleTrialSetup {
   const objects::ObjectInstance* peg = nullptr;
   const objects::ObjectInstance* hole = nullptr;
@@ -49,9 +57,8 @@ struct PegHoleTrialSetup {
   TorqueControllerParams controller;
   FtSensorParams sensor;
   std::uint64_t sensor_seed = 0;
-  // Called after every control step with the world and the agent's output (for traces; the
-  // agent never sees what the hook sees).
-  std::function<void(const sim::World& world, const AgentOutput& output)> on_step;
+  // Called after every control step (for logs; nothing flows back into the trial).
+  std::function<void(const sim::World& world, const struct StepRecord& step)> on_step;
   // Empty: the method acts on the detection X_GK_est. Set: on what this returns.
   GraspedEstimator estimate_grasped;
 };

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <functional>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
@@ -27,6 +28,7 @@
 #include "common/error.h"
 #include "experiment/draws.h"
 #include "experiment/peg_hole_task.h"
+#include "experiment/trial_log.h"
 #include "perception/pose_estimator.h"
 #include "experiment/progress.h"
 #include "experiment/sweep.h"
@@ -137,7 +139,7 @@ TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::
 // fails at its first step (KPAM2_INJECT_FAULT).
 TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const std::string& method,
                         const PoseKeypointEstimator* estimator, const TrialDraws& d, const FrameHook& hook,
-                        const InjectedFault* fault, double* physics_s) {
+                        const InjectedFault* fault, const std::string& log_path, int log_every, double* physics_s) {
   TrialRecord r = DrawnRecord(s, inst, method, d);
 
   PegHoleTrialSetup setup;
@@ -159,6 +161,11 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   setup.clearance_m = s.hole.clearance_m;
   setup.sim = s.sim;
   setup.sensor_seed = d.sensor_seed;
+  std::shared_ptr<TrialLog> log;
+  if (!log_path.empty()) {
+    log = std::make_shared<TrialLog>(log_path, setup.X_WH, inst.peg.keypoints.at("peg_end"), inst.peg.name, log_every);
+    setup.on_step = [log](const sim::World& world, const StepRecord& step) { log->Row(world, step); };
+  }
   if (estimator) {
     const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
     setup.estimate_grasped = [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
@@ -233,6 +240,9 @@ struct JobContext {
   const RobotModel* robot = nullptr;
   std::map<std::string, std::shared_ptr<const PoseKeypointEstimator>> estimators;  // by method
   std::string render_dir;
+  std::string log_dir;           // empty: no logs
+  std::set<std::string> log_ids;  // logged trials (empty with log_dir set: all)
+  int log_every = 10;
   std::map<std::string, InjectedFault> faults;  // by trial id
 };
 
@@ -252,9 +262,13 @@ TrialOutput RunJob(const JobContext& c, const Job& job) {
   const auto t0 = std::chrono::steady_clock::now();
   TrialOutput out;
   const auto estimator = c.estimators.find(job.method);
+  std::string log_path;
+  if (!c.log_dir.empty() && (c.log_ids.empty() || c.log_ids.count(job.id()))) {
+    log_path = c.log_dir + "/" + job.method + "_" + std::to_string(job.index) + ".csv";
+  }
   out.record = RunOneTrial(s, (*c.instances)[d.instance], *c.robot, job.method,
                            estimator == c.estimators.end() ? nullptr : estimator->second.get(), d, hook,
-                           fault == c.faults.end() ? nullptr : &fault->second, &physics_s);
+                           fault == c.faults.end() ? nullptr : &fault->second, log_path, c.log_every, &physics_s);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.line = ToJsonLine(out.record);
   out.time_line = TimingLine(out.record.id, wall_s, &physics_s);
@@ -533,6 +547,12 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   }
   context.render_dir = o.out_dir + "/renders";
   fs::create_directories(context.render_dir);
+  if (o.log_all || !o.log_ids.empty()) {
+    context.log_dir = o.out_dir + "/logs";
+    fs::create_directories(context.log_dir);
+    if (!o.log_all) context.log_ids.insert(o.log_ids.begin(), o.log_ids.end());
+    context.log_every = o.log_every;
+  }
 
   AppendOnlyFile trials(trials_path);
   AppendOnlyFile timing(o.out_dir + "/timing.jsonl");

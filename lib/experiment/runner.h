@@ -38,6 +38,12 @@ struct RunOptions {
   // non-zero exit) is recorded as Failure::kCrash with the signal in failure_detail, and the sweep
   // goes on. Every other record is byte-identical to a run without isolation.
   bool isolate = false;
+  // Per-trial time series (TrialLog) into out_dir/logs/<method>_<trial>.csv for these trial ids
+  // ("closed_loop/3"), or for every trial with log_all; one row every log_every control steps.
+  // Logging never changes a result.
+  std::vector<std::string> log_ids;
+  bool log_all = false;
+  int log_every = 10;
   Shard shard;                // run only this slice of the job list (ShardJobs)
   // When out_dir already holds trials.jsonl: refuse (InputError), resume or overwrite.
   ExistingResults existing = ExistingResults::kRefuse;

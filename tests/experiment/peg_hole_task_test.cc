@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -129,6 +131,44 @@ TEST(PegHoleTask, PoseBaselineKeypointErrorGrowsWithTheDifferenceFromTheTemplate
     } else {
       EXPECT_GT(t.estimate_error_m, 0.005) << t.id;  // a template keypoint, not this peg's
     }
+  }
+}
+
+// Per-trial logs (kpam2 run --log) change no result, and their last rows agree with the record.
+TEST(PegHoleTask, LoggingChangesNoResult) {
+  const std::string src = KPAM2_SOURCE_DIR;
+  const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/tiny.json", src + "/objects");
+  const auto run = [&](const std::string& name, bool log) {
+    RunOptions o;
+    o.out_dir = (std::filesystem::temp_directory_path() / name).string();
+    o.progress = false;
+    o.existing = ExistingResults::kOverwrite;
+    o.log_all = log;
+    o.log_every = 1;
+    return RunScenario(scenario, o);
+  };
+  const RunResult plain = run("kpam2_log_off", false), logged = run("kpam2_log_on", true);
+  ASSERT_EQ(plain.records.size(), logged.records.size());
+  for (size_t i = 0; i < plain.records.size(); ++i) {
+    EXPECT_EQ(ToJsonLine(plain.records[i]), ToJsonLine(logged.records[i]));
+    const TrialRecord& r = logged.records[i];
+    const std::string path = (std::filesystem::temp_directory_path() / "kpam2_log_on" / "logs" /
+                              (r.method + "_" + std::to_string(r.trial) + ".csv")).string();
+    std::ifstream in(path);
+    ASSERT_TRUE(in) << path;
+    std::string line, last;
+    int rows = -1;  // the header
+    while (std::getline(in, line)) {
+      last = line;
+      ++rows;
+    }
+    EXPECT_NEAR(rows, r.sim_time_s / 0.001, 2) << path;  // one row per control step
+    // true_depth_mm is the fourth column from the end.
+    std::vector<std::string> cells;
+    std::stringstream ss(last);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    ASSERT_GE(cells.size(), 4u);
+    EXPECT_NEAR(std::stod(cells[cells.size() - 4]), r.final_depth_m * 1e3, 0.5) << path;
   }
 }
 
