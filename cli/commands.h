@@ -42,5 +42,7 @@ int RunRun(const RunOptions& options);
 int RunMerge(const MergeOptions& options);
 int RunValidate(const std::string& scenario);
 int RunTable(const std::vector<std::string>& dirs, const std::string& out_dir);
+// kpam2 gallery: every instance of the scenario's category beside its fixture, keypoint frames drawn.
+int RunGallery(const std::string& scenario_path, const std::string& out_dir);
 
 }  // namespace kpam2::cli

@@ -57,6 +57,11 @@ int main(int argc, char** argv) {
   std::string table_out;
   table_cmd->add_option("--out", table_out, "Also write table.md, table.csv, table.tex (and table_instances.csv) here (created)");
 
+  std::string gallery_scenario, gallery_out;
+  CLI::App* gallery_cmd = app.add_subcommand("gallery", "Render every instance of a scenario's category with its keypoint frames");
+  gallery_cmd->add_option("scenario", gallery_scenario, "Scenario JSON (its instances)")->required();
+  gallery_cmd->add_option("--out", gallery_out, "Output directory (created)")->required();
+
   std::string urdf;
   CLI::App* robot_cmd = app.add_subcommand("robot", "Load a robot URDF, check it and print its joints");
   robot_cmd->add_option("urdf", urdf, "URDF file")->required();
@@ -74,6 +79,7 @@ int main(int argc, char** argv) {
     if (*merge_cmd) return kpam2::cli::RunMerge(merge);
     if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
     if (*table_cmd) return kpam2::cli::RunTable(table_dirs, table_out);
+    if (*gallery_cmd) return kpam2::cli::RunGallery(gallery_scenario, gallery_out);
   } catch (const kpam2::InputError& e) {
     std::fprintf(stderr, "kpam2: error: %s\n", e.what());
     return 2;

@@ -44,26 +44,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct InstancePair {
-  objects::ObjectInstance peg;
-  objects::ObjectInstance hole;
-  bool tuned_on = false;
-};
-
-InstancePair BuildInstance(const Scenario& s, const InstanceSpec& spec, const std::string& objects_out) {
-  InstancePair p;
-  if (!spec.mesh_path.empty()) {
-    p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3, objects_out);
-  } else {
-    objects::PegParams params = spec.params ? *spec.params : objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.catalog, CatalogDir(s.task));
-    params.name = spec.name;
-    p.peg = objects::MakePeg(params, objects_out);
-  }
-  p.peg.name = spec.name;
-  p.hole = objects::MakeHoleFor(p.peg, s.hole, objects_out);
-  p.tuned_on = spec.tuned_on;
-  return p;
-}
+using InstancePair = InstanceObjects;
 
 double Angle(const Isometry3& E) { return Eigen::AngleAxisd(E.linear()).angle(); }
 
@@ -486,6 +467,23 @@ std::map<std::string, InjectedFault> ParseInjectedFaults(const char* value) {
   return faults;
 }
 
+InstanceObjects BuildInstanceObjects(const Scenario& s, const InstanceSpec& spec, const std::string& objects_out) {
+  InstanceObjects p;
+  if (!spec.mesh_path.empty()) {
+    p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3, objects_out);
+  } else {
+    objects::PegParams params = spec.params ? *spec.params
+                                            : objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects",
+                                                                      spec.catalog, CatalogDir(s.task));
+    params.name = spec.name;
+    p.peg = objects::MakePeg(params, objects_out);
+  }
+  p.peg.name = spec.name;
+  p.hole = objects::MakeHoleFor(p.peg, s.hole, objects_out);
+  p.tuned_on = spec.tuned_on;
+  return p;
+}
+
 std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario) {
   if (method == "closed_loop") {
     InsertionAgentParams p;
@@ -537,7 +535,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   const std::string objects_out = o.out_dir + "/objects";
   fs::create_directories(objects_out);
   std::vector<InstancePair> instances;
-  for (const auto& spec : s.instances) instances.push_back(BuildInstance(s, spec, objects_out));
+  for (const auto& spec : s.instances) instances.push_back(BuildInstanceObjects(s, spec, objects_out));
   const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
   context.scenario = &s;
   context.instances = &instances;

@@ -11,6 +11,7 @@
 
 #include "agent/agent.h"
 #include "experiment/scenario.h"
+#include "objects/object_instance.h"
 #include "experiment/sweep.h"
 #include "experiment/trial_record.h"
 
@@ -19,6 +20,15 @@ class PoseKeypointEstimator;
 }
 
 namespace kpam2::experiment {
+
+// An instance of the scenario's category and its fixture (peg and hole; USB drive and port), built
+// with their files (OBJ meshes, keypoint files) in objects_out.
+struct InstanceObjects {
+  objects::ObjectInstance peg;
+  objects::ObjectInstance hole;
+  bool tuned_on = false;
+};
+InstanceObjects BuildInstanceObjects(const Scenario& scenario, const InstanceSpec& spec, const std::string& objects_out);
 
 // The agent a method name stands for. Throws InputError for an unknown name.
 std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario);

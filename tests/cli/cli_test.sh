@@ -74,5 +74,11 @@ check 0 "the resolved scenario runs" "$kpam2" validate "$tmp/a/scenario.resolved
 check 0 "table rebuilds from trials.jsonl" "$kpam2" table "$tmp/a" "$tmp/b"
 expect_in "2/2" "table over two runs counts both"
 check 2 "table of a directory without trials" "$kpam2" table "$tmp/nowhere"
+check 0 "table --out writes the tables" "$kpam2" table "$tmp/a" --out "$tmp/t"
+for f in table.md table.csv table.tex; do [ -s "$tmp/t/$f" ] || { echo "FAIL: table --out did not write $f"; fail=1; }; done
+check 0 "gallery of the tiny scenario's category" "$kpam2" gallery "$data/scenarios/tiny.json" --out "$tmp/g"
+for f in gallery.png square_20.png; do [ -s "$tmp/g/$f" ] || { echo "FAIL: gallery did not write $f"; fail=1; }; done
+check 2 "gallery of a missing scenario" "$kpam2" gallery "$tmp/none.json" --out "$tmp/g2"
+[ ! -e "$tmp/g2" ] && echo "ok: nothing written for a bad gallery" || { echo "FAIL: gallery wrote into $tmp/g2"; fail=1; }
 rm -rf "$tmp"
 exit $fail
