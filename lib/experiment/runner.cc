@@ -416,11 +416,10 @@ std::map<std::string, InjectedFault> ParseInjectedFaults(const char* value) {
     return InputError("KPAM2_INJECT_FAULT", "", "expected TRIAL_ID:KIND[,TRIAL_ID:KIND…] with KIND one of segv, abort, kill, "
                                               "throw (a test-only variable); " + why + " in \"" + text + "\"");
   };
-  size_t begin = 0;
-  while (begin < text.size()) {
-    const size_t comma = std::min(text.find(',', begin), text.size());
-    const std::string item = text.substr(begin, comma - begin);
-    begin = comma + 1;
+  if (text.empty()) return faults;
+  for (size_t begin = 0, comma = 0; comma != std::string::npos; begin = comma + 1) {
+    comma = text.find(',', begin);
+    const std::string item = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
     const size_t colon = item.rfind(':');
     if (colon == std::string::npos || colon == 0) throw bad("no TRIAL_ID:KIND at \"" + item + "\"");
     const std::string id = item.substr(0, colon), kind = item.substr(colon + 1);
