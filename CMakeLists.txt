@@ -11,12 +11,22 @@ endif()
 
 option(KPAM2_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KPAM2_BUILD_BENCH "Build the Google Benchmark suite" ON)
-option(KPAM2_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(KPAM2_SANITIZE "Build with -fsanitize=address,undefined (every UBSan report is fatal)" OFF)
+# The libFuzzer target for the scenario parser (fuzz/), clang only. Instruments all code for
+# coverage (-fsanitize=fuzzer-no-link), so that one sanitizer build tree serves both the unit tests
+# and the fuzzer (.ci/sanitize.sh); needs KPAM2_SANITIZE.
+option(KPAM2_BUILD_FUZZ "Build the libFuzzer target fuzz/scenario_fuzz (clang, with KPAM2_SANITIZE)" OFF)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(KPAM2_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(KPAM2_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT KPAM2_SANITIZE)
+    message(FATAL_ERROR "KPAM2_BUILD_FUZZ needs clang and KPAM2_SANITIZE=ON (CC=clang-14 CXX=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(PkgConfig REQUIRED)
@@ -58,4 +68,7 @@ endif()
 if(KPAM2_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(KPAM2_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
