@@ -24,6 +24,9 @@ struct RunOptions {
   bool overwrite = false;  // replace results already in out_dir
   std::string log;         // "all" or comma-separated trial ids: per-trial time series into out_dir/logs
   int log_every = 10;      // a log row every this many control steps
+  std::string render = "keyframes";  // none | keyframes | video
+  int render_sample = -1;  // trials of each method rendered (< 0: the scenario's renders)
+  double fps = 25;         // video frame rate
 };
 
 struct MergeOptions {

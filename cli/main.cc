@@ -37,6 +37,11 @@ int main(int argc, char** argv) {
   resume->excludes(overwrite);
   run_cmd->add_option("--log", run.log,
                       "Per-trial time series (CSV) into OUT/logs: 'all' or trial ids such as closed_loop/3,open_loop/3");
+  run_cmd->add_option("--render", run.render, "What to render of the sampled trials: none, keyframes (start, first contact, end) or video (keyframes and an MP4)")
+      ->check(CLI::IsMember({"none", "keyframes", "video"}));
+  run_cmd->add_option("--render-sample", run.render_sample, "Render the first N trials of each method (default: the scenario's renders)")
+      ->check(CLI::Range(0, 1000000));
+  run_cmd->add_option("--fps", run.fps, "Video frame rate (simulated time)")->check(CLI::Range(1.0, 1000.0));
   run_cmd->add_option("--log-every", run.log_every, "A log row every N control steps (1 ms each)")->check(CLI::Range(1, 100000));
   run.program = argc > 0 ? argv[0] : "kpam2";
 

@@ -118,6 +118,11 @@ int RunRun(const RunOptions& o) {
     }
   }
   ro.log_every = o.log_every;
+  ro.render = o.render == "none" ? experiment::RenderMode::kNone
+              : o.render == "video" ? experiment::RenderMode::kVideo
+                                    : experiment::RenderMode::kKeyframes;
+  ro.render_sample = o.render_sample;
+  ro.video_fps = o.fps;
   ro.existing = o.resume      ? experiment::ExistingResults::kResume
                 : o.overwrite ? experiment::ExistingResults::kOverwrite
                               : experiment::ExistingResults::kRefuse;

@@ -50,7 +50,7 @@ add_library(kpam2_experiment STATIC
   experiment/trial_log.cc
 )
 target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz kpam2_pose)
+target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz kpam2_pose PRIVATE opencv_videoio)
 
 # Rigid registration for the 6-DOF-pose baseline (Kabsch, mesh sampling, point-to-plane ICP).
 # Deliberately not on kpam2_core: Eigen and the header-only nanoflann only, so it builds in seconds.

@@ -18,6 +18,7 @@ constexpr double kForceWindow_s = 0.010;   // force limits are judged on a 10 ms
 constexpr double kPayloadId_s = 0.10;      // payload identification at rest before the trial
 constexpr double kJointLimitMargin = 0.005;  // rad: touching a limit this closely is a failure
 constexpr double kHoldAfterDone_s = 0.3;
+constexpr double kContactFrameN = 0.5;       // the "contact" keyframe: first tool-side contact above this
 
 sim::BodySpec FromInstance(const objects::ObjectInstance& o, const Isometry3& X_WO) {
   sim::BodySpec b;
@@ -201,6 +202,8 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   const size_t window_n = std::max<size_t>(1, static_cast<size_t>(std::lround(kForceWindow_s / dt)));
   double done_at = -1;
   const double t_start = world.time_s();
+  bool contact_seen = false;
+  double next_frame_s = 0;
   try {
     while (world.time_s() - t_start < s.time_limit_s) {
       SensorReadings r;
@@ -235,6 +238,16 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
         window.pop_front();
       }
       out.peak_force_N = std::max(out.peak_force_N, window_sum / window.size());
+      if (hook) {
+        if (!contact_seen && contact_N > kContactFrameN) {
+          contact_seen = true;
+          hook(world, "contact");
+        }
+        if (s.frame_period_s > 0 && world.time_s() - t_start >= next_frame_s) {
+          next_frame_s += s.frame_period_s;
+          hook(world, "frame");
+        }
+      }
       out.peak_penetration_m = std::max(out.peak_penetration_m, world.last_max_penetration_m());
       if (out.peak_force_N > s.force_limit_N) {
         out.failure = Failure::kForceLimit;

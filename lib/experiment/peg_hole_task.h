@@ -59,6 +59,7 @@ struct PegHoleTrialSetup {
   std::uint64_t sensor_seed = 0;
   // Called after every control step (for logs; nothing flows back into the trial).
   std::function<void(const sim::World& world, const struct StepRecord& step)> on_step;
+  double frame_period_s = 0;  // > 0: the FrameHook gets a "frame" call this often (video)
   // Empty: the method acts on the detection X_GK_est. Set: on what this returns.
   GraspedEstimator estimate_grasped;
 };
@@ -83,7 +84,10 @@ struct PegHoleOutcome {
   long steps = 0;
 };
 
-// Called at the first and last frame (and never otherwise) with the world, for renders.
+// Called with the world at the trial's key moments — which = "first" (the start), "contact" (the
+// first step with a contact force on the tool side above 0.5 N), "last" (the end) — and, when the
+// setup's frame_period_s > 0, with which = "frame" every frame_period_s of simulated time, for
+// videos. Renders only: nothing flows back into the trial.
 using FrameHook = std::function<void(const sim::World& world, const char* which)>;
 
 PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup& setup, Agent& agent,

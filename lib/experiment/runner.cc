@@ -23,6 +23,8 @@
 #include <system_error>
 #include <thread>
 
+#include <opencv2/videoio.hpp>
+
 #include "agent/insertion_agent.h"
 #include "agent/open_loop_agent.h"
 #include "common/error.h"
@@ -48,25 +50,43 @@ using InstancePair = InstanceObjects;
 
 double Angle(const Isometry3& E) { return Eigen::AngleAxisd(E.linear()).angle(); }
 
-// Renders the first and last frame of a trial into out_dir/renders.
+// Renders a trial into out_dir/renders: keyframes as <stem>_first/_contact/_last.png; with a
+// video, every "frame" call into <stem>.mp4 (MPEG-4 through OpenCV's VideoWriter).
 class TrialRenderer {
  public:
-  explicit TrialRenderer(std::string dir) : dir_(std::move(dir)) {}
+  TrialRenderer(std::string dir, double fps) : dir_(std::move(dir)), fps_(fps) {}
+  ~TrialRenderer() {
+    if (video_.isOpened()) video_.release();
+  }
   FrameHook Hook(const std::string& stem, const Isometry3& X_WH) {
     return [this, stem, X_WH](const sim::World& world, const char* which) {
-      if (!context_) context_ = std::make_unique<render::OsmesaContext>(640, 480);
-      const viz::WorldScene scene(world);
-      const auto intr = render::CameraIntrinsics::FromVerticalFov(640, 480, 40 * M_PI / 180);
+      if (!context_) context_ = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
+      if (!scene_) scene_ = std::make_unique<viz::WorldScene>(world);
+      const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, 40 * M_PI / 180);
       const Vector3 target = X_WH.translation() + Vector3(0, 0, 0.06);
       const Isometry3 X_WC = render::LookAt(target + Vector3(0.35, -0.45, 0.25), target, Vector3::UnitZ());
-      const auto out = render::Render(*context_, scene.Calc(world), X_WC, intr, {true, false, false});
+      const auto out = render::Render(*context_, scene_->Calc(world), X_WC, intr, {true, false, false});
+      if (std::string(which) == "frame") {
+        if (!video_.isOpened()) {
+          const std::string path = dir_ + "/" + stem + ".mp4";
+          if (!video_.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, cv::Size(kWidth, kHeight))) {
+            throw std::runtime_error("cannot write the video " + path);
+          }
+        }
+        video_.write(out.rgb);
+        return;
+      }
       render::WritePng(out.rgb, dir_ + "/" + stem + "_" + which + ".png");
     };
   }
 
  private:
+  static constexpr int kWidth = 640, kHeight = 480;
   std::string dir_;
+  double fps_;
   std::unique_ptr<render::OsmesaContext> context_;
+  std::unique_ptr<viz::WorldScene> scene_;  // meshes built once, at the first frame
+  cv::VideoWriter video_;
 };
 
 // The agent of a trial named in KPAM2_INJECT_FAULT: fails at its first step (see runner.h).
@@ -120,7 +140,8 @@ TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::
 // fails at its first step (KPAM2_INJECT_FAULT).
 TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const std::string& method,
                         const PoseKeypointEstimator* estimator, const TrialDraws& d, const FrameHook& hook,
-                        const InjectedFault* fault, const std::string& log_path, int log_every, double* physics_s) {
+                        const InjectedFault* fault, const std::string& log_path, int log_every,
+                        double frame_period_s, double* physics_s) {
   TrialRecord r = DrawnRecord(s, inst, method, d);
 
   PegHoleTrialSetup setup;
@@ -142,6 +163,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   setup.clearance_m = s.hole.clearance_m;
   setup.sim = s.sim;
   setup.sensor_seed = d.sensor_seed;
+  setup.frame_period_s = hook ? frame_period_s : 0;
   std::shared_ptr<TrialLog> log;
   if (!log_path.empty()) {
     log = std::make_shared<TrialLog>(log_path, setup.X_WH, inst.peg.keypoints.at("peg_end"), inst.peg.name, log_every);
@@ -221,6 +243,9 @@ struct JobContext {
   const RobotModel* robot = nullptr;
   std::map<std::string, std::shared_ptr<const PoseKeypointEstimator>> estimators;  // by method
   std::string render_dir;
+  RenderMode render = RenderMode::kKeyframes;
+  int render_sample = -1;  // < 0: the scenario's renders
+  double video_fps = 0;    // > 0 with RenderMode::kVideo
   std::string log_dir;           // empty: no logs
   std::set<std::string> log_ids;  // logged trials (empty with log_dir set: all)
   int log_every = 10;
@@ -230,10 +255,11 @@ struct JobContext {
 // Runs one job (renders included) and times it.
 TrialOutput RunJob(const JobContext& c, const Job& job) {
   const Scenario& s = *c.scenario;
-  TrialRenderer renderer(c.render_dir);
+  TrialRenderer renderer(c.render_dir, c.video_fps);
   FrameHook hook;
   const TrialDraws d = DrawTrial(s, job.index);
-  if (job.index < s.renders) {
+  const int sample = c.render_sample >= 0 ? c.render_sample : s.renders;
+  if (c.render != RenderMode::kNone && job.index < sample) {
     Isometry3 X_WH = Isometry3::Identity();
     X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
     hook = renderer.Hook(job.method + "_" + std::to_string(job.index), X_WH);
@@ -249,7 +275,8 @@ TrialOutput RunJob(const JobContext& c, const Job& job) {
   }
   out.record = RunOneTrial(s, (*c.instances)[d.instance], *c.robot, job.method,
                            estimator == c.estimators.end() ? nullptr : estimator->second.get(), d, hook,
-                           fault == c.faults.end() ? nullptr : &fault->second, log_path, c.log_every, &physics_s);
+                           fault == c.faults.end() ? nullptr : &fault->second, log_path, c.log_every,
+                           c.render == RenderMode::kVideo && c.video_fps > 0 ? 1.0 / c.video_fps : 0.0, &physics_s);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.line = ToJsonLine(out.record);
   out.time_line = TimingLine(out.record.id, wall_s, &physics_s);
@@ -543,6 +570,9 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
     if (auto e = MakeGraspedEstimator(m.name, s, objects_out)) context.estimators[m.name] = std::move(e);
   }
   context.render_dir = o.out_dir + "/renders";
+  context.render = o.render;
+  context.render_sample = o.render_sample;
+  context.video_fps = o.video_fps;
   fs::create_directories(context.render_dir);
   if (o.log_all || !o.log_ids.empty()) {
     context.log_dir = o.out_dir + "/logs";

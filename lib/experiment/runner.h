@@ -39,6 +39,11 @@ std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scen
 std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::string& method, const Scenario& scenario,
                                                                   const std::string& objects_out);
 
+// What a run renders of the trials it samples (the first `render_sample` of each method, or the
+// scenario's `renders`): nothing; keyframes (start, first contact, end as PNGs); or those plus an
+// MP4 video per trial. Rendering never changes a result.
+enum class RenderMode { kNone, kKeyframes, kVideo };
+
 struct RunOptions {
   std::string out_dir;        // created; holds trials.jsonl, timing.jsonl, tables, renders, objects
   bool progress = true;       // progress on stderr (a self-updating line on a terminal)
@@ -51,6 +56,9 @@ struct RunOptions {
   // Per-trial time series (TrialLog) into out_dir/logs/<method>_<trial>.csv for these trial ids
   // ("closed_loop/3"), or for every trial with log_all; one row every log_every control steps.
   // Logging never changes a result.
+  RenderMode render = RenderMode::kKeyframes;
+  int render_sample = -1;   // < 0: the scenario's renders
+  double video_fps = 25;    // RenderMode::kVideo
   std::vector<std::string> log_ids;
   bool log_all = false;
   int log_every = 10;

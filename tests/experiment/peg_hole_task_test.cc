@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
 
 #include "agent/insertion_agent.h"
 #include "agent/open_loop_agent.h"
@@ -170,6 +171,40 @@ TEST(PegHoleTask, LoggingChangesNoResult) {
     ASSERT_GE(cells.size(), 4u);
     EXPECT_NEAR(std::stod(cells[cells.size() - 4]), r.final_depth_m * 1e3, 0.5) << path;
   }
+}
+
+// Rendering (keyframes and video) changes no result; the video has a frame per 1/fps of the trial.
+TEST(PegHoleTask, RenderingChangesNoResultAndVideosCoverTheTrial) {
+  const std::string src = KPAM2_SOURCE_DIR;
+  const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/tiny.json", src + "/objects");
+  const auto run = [&](const std::string& name, RenderMode mode) {
+    RunOptions o;
+    o.out_dir = (std::filesystem::temp_directory_path() / name).string();
+    o.progress = false;
+    o.existing = ExistingResults::kOverwrite;
+    o.render = mode;
+    o.render_sample = 1;
+    o.video_fps = 20;
+    return RunScenario(scenario, o);
+  };
+  const RunResult none = run("kpam2_render_none", RenderMode::kNone), video = run("kpam2_render_video", RenderMode::kVideo);
+  ASSERT_EQ(none.records.size(), video.records.size());
+  const std::string dir = (std::filesystem::temp_directory_path() / "kpam2_render_video" / "renders").string();
+  for (size_t i = 0; i < none.records.size(); ++i) {
+    EXPECT_EQ(ToJsonLine(none.records[i]), ToJsonLine(video.records[i]));
+    const TrialRecord& r = video.records[i];
+    const std::string stem = dir + "/" + r.method + "_" + std::to_string(r.trial);
+    for (const char* which : {"_first.png", "_contact.png", "_last.png"}) {
+      EXPECT_TRUE(std::filesystem::exists(stem + which)) << stem + which;
+    }
+    cv::VideoCapture video_in(stem + ".mp4");
+    ASSERT_TRUE(video_in.isOpened()) << stem;
+    int frames = 0;
+    for (cv::Mat f; video_in.read(f);) ++frames;
+    EXPECT_NEAR(frames, r.sim_time_s * 20, 2) << stem;
+  }
+  EXPECT_FALSE(std::filesystem::exists((std::filesystem::temp_directory_path() / "kpam2_render_none" / "renders" /
+                                        "closed_loop_0_first.png")));
 }
 
 TEST(PegHoleTask, SameSetupSameOutcome) {
