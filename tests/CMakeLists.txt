@@ -25,6 +25,7 @@ target_link_libraries(sim_test PRIVATE kpam2_sim PkgConfig::BULLET GTest::gtest_
 gtest_discover_tests(sim_test DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME plot_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 add_subdirectory(render)
 add_subdirectory(objects)
