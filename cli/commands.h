@@ -47,5 +47,7 @@ int RunValidate(const std::string& scenario);
 int RunTable(const std::vector<std::string>& dirs, const std::string& out_dir);
 // kpam2 gallery: every instance of the scenario's category beside its fixture, keypoint frames drawn.
 int RunGallery(const std::string& scenario_path, const std::string& out_dir);
+// kpam2 report: DIR/report.html from the runs in DIR (or in its subdirectories).
+int RunReport(const std::string& dir);
 
 }  // namespace kpam2::cli

@@ -67,6 +67,10 @@ int main(int argc, char** argv) {
   gallery_cmd->add_option("scenario", gallery_scenario, "Scenario JSON (its instances)")->required();
   gallery_cmd->add_option("--out", gallery_out, "Output directory (created)")->required();
 
+  std::string report_dir;
+  CLI::App* report_cmd = app.add_subcommand("report", "Write DIR/report.html: tables, plots, gallery and keyframes of the runs in DIR");
+  report_cmd->add_option("dir", report_dir, "A run directory, or one holding run directories (results/paper)")->required();
+
   std::string urdf;
   CLI::App* robot_cmd = app.add_subcommand("robot", "Load a robot URDF, check it and print its joints");
   robot_cmd->add_option("urdf", urdf, "URDF file")->required();
@@ -85,6 +89,7 @@ int main(int argc, char** argv) {
     if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
     if (*table_cmd) return kpam2::cli::RunTable(table_dirs, table_out);
     if (*gallery_cmd) return kpam2::cli::RunGallery(gallery_scenario, gallery_out);
+    if (*report_cmd) return kpam2::cli::RunReport(report_dir);
   } catch (const kpam2::InputError& e) {
     std::fprintf(stderr, "kpam2: error: %s\n", e.what());
     return 2;
