@@ -127,9 +127,18 @@ int RunReport(const std::string& dir) {
 
   // Plots and the gallery, when the directory has them.
   std::vector<std::pair<std::string, std::string>> wide;
-  for (const char* name : {"plots/failure_rates.png", "plots/forces.png", "gallery/gallery.png"}) {
-    if (fs::exists(root / name)) wide.emplace_back(name, name);
+  std::vector<std::string> found;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(root / "plots", ec)) {
+    if (e.path().extension() == ".png") found.push_back(fs::relative(e.path(), root).string());
   }
+  if (fs::exists(root / "gallery" / "gallery.png")) found.push_back("gallery/gallery.png");
+  for (const auto& e : fs::directory_iterator(root / "gallery", ec)) {  // one gallery per task
+    if (e.is_directory() && fs::exists(e.path() / "gallery.png"))
+      found.push_back(fs::relative(e.path() / "gallery.png", root).string());
+  }
+  std::sort(found.begin(), found.end());
+  for (const auto& f : found) wide.emplace_back(f, f);
   if (!wide.empty()) {
     html += "<h2>Plots and gallery</h2>\n<div class=\"wide\">\n";
     for (const auto& [src, caption] : wide) html += Figure(src, caption);
