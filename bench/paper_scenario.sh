@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Times the whole paper peg-hole scenario (45 closed-loop + 20 open-loop trials) end to end.
+# Times the whole paper peg-hole scenario (45 closed-loop, 20 open-loop, 45 pose trials) end to end.
 # Target: under 60 s on the 2-core development machine. Usage: bench/paper_scenario.sh [-j N]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -54,7 +54,7 @@ TrialDraws DrawTrial(const Scenario& s, int index) {
   Rng rng(d.seed);
   d.instance = s.instances.empty() ? 0 : index % static_cast<int>(s.instances.size());
   d.grasp << rng.Uniform(s.grasp.along_m), rng.Uniform(s.grasp.across_m), rng.Uniform(s.grasp.roll_rad),
-      rng.Uniform(s.grasp.pitch_rad), rng.Uniform(s.grasp.yaw_rad);
+      rng.Uniform(s.grasp.pitch_rad), rng.Uniform(s.grasp.yaw_rad), 0.0;
   if (!s.placement.list.empty()) {
     const PlacementPose& p = s.placement.list[index % s.placement.list.size()];
     d.placement = Eigen::Vector3d(p.x_m, p.y_m, p.yaw_rad);

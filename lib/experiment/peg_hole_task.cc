@@ -115,7 +115,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   using Clock = std::chrono::steady_clock;
   const auto trial_start = Clock::now();
   sim::World world(robot, Isometry3::Identity(), s.sim);
-  const PegHoleScene scene = BuildPegHoleScene(world, s);
+  BuildPegHoleScene(world, s);  // the bodies are found by name below
   const RobotModel& mw = world.robot();  // with the peg attached: the physics, not the controller
   const int tool = mw.LinkIndex(ArmFrames{}.tool_link);
   const int peg_link = mw.LinkIndex(s.peg->name);
