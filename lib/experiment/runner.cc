@@ -60,12 +60,14 @@ class TrialRenderer {
   }
   FrameHook Hook(const std::string& stem, const Isometry3& X_WH) {
     return [this, stem, X_WH](const sim::World& world, const char* which) {
-      if (!context_) context_ = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
+      // One context per thread, kept across trials (creating one costs more than a frame).
+      thread_local std::unique_ptr<render::OsmesaContext> context;
+      if (!context) context = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
       if (!scene_) scene_ = std::make_unique<viz::WorldScene>(world);
       const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, 40 * M_PI / 180);
       const Vector3 target = X_WH.translation() + Vector3(0, 0, 0.06);
       const Isometry3 X_WC = render::LookAt(target + Vector3(0.35, -0.45, 0.25), target, Vector3::UnitZ());
-      const auto out = render::Render(*context_, scene_->Calc(world), X_WC, intr, {true, false, false});
+      const auto out = render::Render(*context, scene_->Calc(world), X_WC, intr, {true, false, false});
       if (std::string(which) == "frame") {
         if (!video_.isOpened()) {
           const std::string path = dir_ + "/" + stem + ".mp4";
@@ -84,7 +86,6 @@ class TrialRenderer {
   static constexpr int kWidth = 640, kHeight = 480;
   std::string dir_;
   double fps_;
-  std::unique_ptr<render::OsmesaContext> context_;
   std::unique_ptr<viz::WorldScene> scene_;  // meshes built once, at the first frame
   cv::VideoWriter video_;
 };
