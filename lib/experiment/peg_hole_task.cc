@@ -97,7 +97,7 @@ PegHoleScene BuildPegHoleScene(sim::World& world, const PegHoleTrialSetup& s) {
   Geometry top;
   top.size = Vector3(1.4, 1.6, kTableThickness);
   top.X_LG.translation() = Vector3(0.4, 0, -kTableThickness / 2);
-  top.rgba = Eigen::Vector4d(0.55, 0.42, 0.30, 1);
+  top.rgba = Eigen::Vector4d(0.66, 0.53, 0.40, 1);  // light oak
   table.collision = {top};
   table.friction = 0.5;
   world.AddBody(table);

@@ -65,9 +65,12 @@ class TrialRenderer {
       if (!context) context = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
       if (!scene_) scene_ = std::make_unique<viz::WorldScene>(world);
       const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, 40 * M_PI / 180);
-      const Vector3 target = X_WH.translation() + Vector3(0, 0, 0.06);
-      const Isometry3 X_WC = render::LookAt(target + Vector3(0.35, -0.45, 0.25), target, Vector3::UnitZ());
-      const auto out = render::Render(*context, scene_->Calc(world), X_WC, intr, {true, false, false});
+      // A photographer's view of the task: in front of the fixture, a little above it, close.
+      const Vector3 target = X_WH.translation() + Vector3(0, 0, 0.05);
+      const Isometry3 X_WC = render::LookAt(target + Vector3(0.22, -0.28, 0.15), target, Vector3::UnitZ());
+      render::Scene frame = scene_->Calc(world);
+      frame.background = Eigen::Vector3f(0.86f, 0.87f, 0.89f);
+      const auto out = render::Render(*context, frame, X_WC, intr, {true, false, false});
       if (std::string(which) == "frame") {
         if (!video_.isOpened()) {
           const std::string path = dir_ + "/" + stem + ".mp4";
