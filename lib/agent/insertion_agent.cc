@@ -119,6 +119,7 @@ void InsertionAgent::AfterSlide(double t, const Isometry3& X_NK, bool ran_away) 
   if (probe_ < 0) {
     X_N_seat_ = ran_away ? X_NK_start_ : X_NK;
     X_N_lift_ = X_N_seat_;
+    X_N_best_ = X_N_seat_;  // where "back to the deepest probe" goes if every probe runs away
     last_lift_clean_ = true;
   } else if (drop >= p_.entry_drop_m || probe_ >= probes) {
     if (drop < p_.entry_drop_m) X_N_lift_ = X_N_best_;
