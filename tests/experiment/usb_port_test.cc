@@ -6,6 +6,8 @@
 #include "objects/peg_hole.h"
 #include "objects/peg_params_json.h"
 #include "robot/robot_model.h"
+#include "experiment/runner.h"
+#include "experiment/scenario.h"
 #include "sim/world.h"
 
 namespace kpam2 {
@@ -71,6 +73,29 @@ TEST(UsbPort, PlugsHaveTheStandardShellWhateverTheHousing) {
     EXPECT_NEAR(plug.parameters.at("extent_y_m"), objects::kUsbShellDepthM, 1e-12) << name;
     EXPECT_GT(plug.inertia.mass, 0.002) << name;
   }
+}
+
+// Paper USB trial closed_loop/2 (usb_keyring_tee): every probe's slide runs away, and the agent
+// goes back to where its first slide stopped. (It went to the identity pose of the nominal frame
+// — the plug upside down — and swung the arm into a force-limit stop 65 mm above the port.)
+TEST(UsbPort, PaperTrialTwoStaysAtThePortWhenEveryProbeRunsAway) {
+  const std::string src = KPAM2_SOURCE_DIR;
+  const experiment::Scenario scenario = experiment::LoadScenario(src + "/scenarios/paper/usb_port.json", src + "/objects");
+  experiment::RunOptions o;
+  o.out_dir = (std::filesystem::temp_directory_path() / "kpam2_usb_trial_2").string();
+  o.progress = false;
+  o.existing = experiment::ExistingResults::kOverwrite;
+  o.render = experiment::RenderMode::kNone;
+  int jobs = 0;
+  for (const auto& m : scenario.methods) jobs += m.trials;
+  o.shard = experiment::Shard{2, jobs};  // job 2 of the method-major list: closed_loop/2
+  const experiment::RunResult r = experiment::RunScenario(scenario, o);
+  ASSERT_EQ(r.records.size(), 1u);
+  const experiment::TrialRecord& t = r.records[0];
+  ASSERT_EQ(t.id, "closed_loop/2");
+  EXPECT_NE(t.failure, experiment::Failure::kForceLimit) << t.failure_detail;
+  EXPECT_GT(t.final_depth_m, -0.005);  // still at the port's face, not swung away
+  EXPECT_LT(t.peak_force_N, 20.0);
 }
 
 }  // namespace
