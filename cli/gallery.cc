@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli/commands.h"
+#include "common/error.h"
 #include "experiment/runner.h"
 #include "experiment/scenario.h"
 #include "render/mesh.h"
@@ -40,7 +41,12 @@ void AddFrame(const Isometry3& X_WK, double length, const render::TriangleMesh& 
 
 int RunGallery(const std::string& scenario_path, const std::string& out_dir) {
   const experiment::Scenario s = experiment::LoadScenario(scenario_path, std::string(KPAM2_SOURCE_DIR) + "/objects");
-  fs::create_directories(out_dir);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec || !fs::is_directory(out_dir)) {
+    throw InputError("", "--out", "cannot create the output directory " + out_dir + ": " +
+                                      (ec ? ec.message() : std::string("not a directory")));
+  }
   const std::string objects_out = out_dir + "/objects";
   const int size = 480;
   render::OsmesaContext context(size, size);

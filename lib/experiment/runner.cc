@@ -552,7 +552,14 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   JobContext context;
   context.faults = ParseInjectedFaults(std::getenv("KPAM2_INJECT_FAULT"));  // before anything is written
   const std::vector<Job> jobs = ShardJobs(ListJobs(s.methods), o.shard);
-  fs::create_directories(o.out_dir);
+  {
+    std::error_code ec;
+    fs::create_directories(o.out_dir, ec);
+    if (ec || !fs::is_directory(o.out_dir)) {
+      throw InputError("", "--out", "cannot create the output directory " + o.out_dir + ": " +
+                                        (ec ? ec.message() : std::string("not a directory")));
+    }
+  }
   const DirectoryLock lock(o.out_dir);
   PreviousResults prev = PrepareOutputDir(s, o.shard, jobs, o.out_dir, o.existing);
   const std::string trials_path = o.out_dir + "/trials.jsonl";

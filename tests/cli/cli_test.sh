@@ -80,5 +80,10 @@ check 0 "gallery of the tiny scenario's category" "$kpam2" gallery "$data/scenar
 for f in gallery.png square_20.png; do [ -s "$tmp/g/$f" ] || { echo "FAIL: gallery did not write $f"; fail=1; }; done
 check 2 "gallery of a missing scenario" "$kpam2" gallery "$tmp/none.json" --out "$tmp/g2"
 [ ! -e "$tmp/g2" ] && echo "ok: nothing written for a bad gallery" || { echo "FAIL: gallery wrote into $tmp/g2"; fail=1; }
+touch "$tmp/a_file"
+check 2 "run with an --out that cannot be created" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/a_file/x" --quiet
+expect_in "--out" "unwritable --out"
+check 2 "gallery with an --out that cannot be created" "$kpam2" gallery "$data/scenarios/tiny.json" --out "$tmp/a_file/g"
+expect_in "--out" "unwritable gallery --out"
 rm -rf "$tmp"
 exit $fail
