@@ -2,6 +2,8 @@
 #include "experiment/peg_hole_task.h"
 
 #include <cmath>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -18,11 +20,17 @@
 namespace kpam2::experiment {
 namespace {
 
+// A directory of its own for this process (tests of two builds may run at once on one machine).
+std::string TestDir(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()))).string();
+}
+
+
 struct Fixture {
   objects::ObjectInstance peg, hole;
   RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
   explicit Fixture(double chamfer_m = 0, double width_m = 0.020) {
-    const std::string dir = (std::filesystem::temp_directory_path() / "kpam2_peg_hole_task_test").string();
+    const std::string dir = TestDir("kpam2_peg_hole_task_test");
     objects::PegParams p;
     p.name = "square_20";
     p.width_m = width_m;
@@ -87,7 +95,7 @@ TEST(PegHoleTask, PaperTrialTenInsertsAfterSlidingOverTheLip) {
   const std::string src = KPAM2_SOURCE_DIR;
   const Scenario scenario = LoadScenario(src + "/scenarios/paper/peg_hole.json", src + "/objects");
   RunOptions o;
-  o.out_dir = (std::filesystem::temp_directory_path() / "kpam2_paper_trial_10").string();
+  o.out_dir = TestDir("kpam2_paper_trial_10");
   o.progress = false;
   o.existing = ExistingResults::kOverwrite;
   int jobs = 0;
@@ -110,7 +118,7 @@ TEST(PegHoleTask, PoseBaselineKeypointErrorGrowsWithTheDifferenceFromTheTemplate
   const std::string src = KPAM2_SOURCE_DIR;
   const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/pose_small.json", src + "/objects");
   RunOptions o;
-  o.out_dir = (std::filesystem::temp_directory_path() / "kpam2_pose_small").string();
+  o.out_dir = TestDir("kpam2_pose_small");
   o.progress = false;
   o.existing = ExistingResults::kOverwrite;
   o.threads = 2;
@@ -141,7 +149,7 @@ TEST(PegHoleTask, LoggingChangesNoResult) {
   const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/tiny.json", src + "/objects");
   const auto run = [&](const std::string& name, bool log) {
     RunOptions o;
-    o.out_dir = (std::filesystem::temp_directory_path() / name).string();
+    o.out_dir = TestDir(name);
     o.progress = false;
     o.existing = ExistingResults::kOverwrite;
     o.log_all = log;
@@ -153,7 +161,7 @@ TEST(PegHoleTask, LoggingChangesNoResult) {
   for (size_t i = 0; i < plain.records.size(); ++i) {
     EXPECT_EQ(ToJsonLine(plain.records[i]), ToJsonLine(logged.records[i]));
     const TrialRecord& r = logged.records[i];
-    const std::string path = (std::filesystem::temp_directory_path() / "kpam2_log_on" / "logs" /
+    const std::string path = (std::filesystem::path(TestDir("kpam2_log_on")) / "logs" /
                               (r.method + "_" + std::to_string(r.trial) + ".csv")).string();
     std::ifstream in(path);
     ASSERT_TRUE(in) << path;
@@ -179,7 +187,7 @@ TEST(PegHoleTask, RenderingChangesNoResultAndVideosCoverTheTrial) {
   const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/tiny.json", src + "/objects");
   const auto run = [&](const std::string& name, RenderMode mode) {
     RunOptions o;
-    o.out_dir = (std::filesystem::temp_directory_path() / name).string();
+    o.out_dir = TestDir(name);
     o.progress = false;
     o.existing = ExistingResults::kOverwrite;
     o.render = mode;
@@ -189,7 +197,7 @@ TEST(PegHoleTask, RenderingChangesNoResultAndVideosCoverTheTrial) {
   };
   const RunResult none = run("kpam2_render_none", RenderMode::kNone), video = run("kpam2_render_video", RenderMode::kVideo);
   ASSERT_EQ(none.records.size(), video.records.size());
-  const std::string dir = (std::filesystem::temp_directory_path() / "kpam2_render_video" / "renders").string();
+  const std::string dir = (std::filesystem::path(TestDir("kpam2_render_video")) / "renders").string();
   for (size_t i = 0; i < none.records.size(); ++i) {
     EXPECT_EQ(ToJsonLine(none.records[i]), ToJsonLine(video.records[i]));
     const TrialRecord& r = video.records[i];
@@ -203,7 +211,7 @@ TEST(PegHoleTask, RenderingChangesNoResultAndVideosCoverTheTrial) {
     for (cv::Mat f; video_in.read(f);) ++frames;
     EXPECT_NEAR(frames, r.sim_time_s * 20, 2) << stem;
   }
-  EXPECT_FALSE(std::filesystem::exists((std::filesystem::temp_directory_path() / "kpam2_render_none" / "renders" /
+  EXPECT_FALSE(std::filesystem::exists((std::filesystem::path(TestDir("kpam2_render_none")) / "renders" /
                                         "closed_loop_0_first.png")));
 }
 

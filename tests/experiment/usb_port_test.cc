@@ -1,4 +1,6 @@
 // Physical facts about the USB category: the standard plug fits its port the right way round only.
+#include <unistd.h>
+
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -12,6 +14,12 @@
 
 namespace kpam2 {
 namespace {
+
+// A directory of its own for this process (tests of two builds may run at once on one machine).
+std::string TestDir(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()))).string();
+}
+
 
 sim::BodySpec Body(const objects::ObjectInstance& o, const Isometry3& X_WO) {
   sim::BodySpec b;
@@ -30,7 +38,7 @@ struct Drop {
 
 // Drops a USB drive, tip down, from 1 mm above its port, aligned, turned by `yaw` about the axis.
 Drop DropPlug(double yaw) {
-  const std::string dir = (std::filesystem::temp_directory_path() / "kpam2_usb_port_test").string();
+  const std::string dir = TestDir("kpam2_usb_port_test");
   objects::PegParams p = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", "usb_stick_classic", "usb");
   const objects::ObjectInstance plug = objects::MakePeg(p, dir);
   objects::HoleParams hp;
@@ -82,7 +90,7 @@ TEST(UsbPort, PaperTrialTwoStaysAtThePortWhenEveryProbeRunsAway) {
   const std::string src = KPAM2_SOURCE_DIR;
   const experiment::Scenario scenario = experiment::LoadScenario(src + "/scenarios/paper/usb_port.json", src + "/objects");
   experiment::RunOptions o;
-  o.out_dir = (std::filesystem::temp_directory_path() / "kpam2_usb_trial_2").string();
+  o.out_dir = TestDir("kpam2_usb_trial_2");
   o.progress = false;
   o.existing = experiment::ExistingResults::kOverwrite;
   o.render = experiment::RenderMode::kNone;
