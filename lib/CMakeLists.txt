@@ -48,6 +48,7 @@ add_library(kpam2_experiment STATIC
   experiment/progress.cc
   experiment/merge.cc
   experiment/trial_log.cc
+  experiment/trial.cc
 )
 target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz kpam2_pose PRIVATE opencv_videoio)

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <limits>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
@@ -17,210 +16,25 @@
 #include <exception>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
 
-#include <opencv2/videoio.hpp>
-
-#include "agent/insertion_agent.h"
-#include "agent/open_loop_agent.h"
 #include "common/error.h"
 #include "experiment/draws.h"
 #include "experiment/peg_hole_task.h"
-#include "experiment/trial_log.h"
-#include "perception/pose_estimator.h"
 #include "experiment/progress.h"
 #include "experiment/sweep.h"
 #include "experiment/tables.h"
-#include "objects/peg_params_json.h"
-#include "objects/user_mesh.h"
-#include "render/renderer.h"
-#include "robot/kinematics.h"
-#include "viz/world_scene.h"
+#include "experiment/trial.h"
 
 namespace kpam2::experiment {
 namespace {
 
 namespace fs = std::filesystem;
-
-using InstancePair = InstanceObjects;
-
-double Angle(const Isometry3& E) { return Eigen::AngleAxisd(E.linear()).angle(); }
-
-// Renders a trial into out_dir/renders: keyframes as <stem>_first/_contact/_last.png; with a
-// video, every "frame" call into <stem>.mp4 (MPEG-4 through OpenCV's VideoWriter).
-class TrialRenderer {
- public:
-  TrialRenderer(std::string dir, double fps) : dir_(std::move(dir)), fps_(fps) {}
-  ~TrialRenderer() {
-    if (video_.isOpened()) video_.release();
-  }
-  FrameHook Hook(const std::string& stem, const Isometry3& X_WH) {
-    return [this, stem, X_WH](const sim::World& world, const char* which) {
-      // One context per thread, kept across trials (creating one costs more than a frame).
-      thread_local std::unique_ptr<render::OsmesaContext> context;
-      if (!context) context = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
-      if (!scene_) scene_ = std::make_unique<viz::WorldScene>(world);
-      const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, 40 * M_PI / 180);
-      // A photographer's view of the task: in front of the fixture, a little above it, close.
-      const Vector3 target = X_WH.translation() + Vector3(0, 0, 0.05);
-      const Isometry3 X_WC = render::LookAt(target + Vector3(0.22, -0.28, 0.15), target, Vector3::UnitZ());
-      render::Scene frame = scene_->Calc(world);
-      frame.background = Eigen::Vector3f(0.86f, 0.87f, 0.89f);
-      const auto out = render::Render(*context, frame, X_WC, intr, {true, false, false});
-      if (std::string(which) == "frame") {
-        if (!video_.isOpened()) {
-          const std::string path = dir_ + "/" + stem + ".mp4";
-          if (!video_.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, cv::Size(kWidth, kHeight))) {
-            throw std::runtime_error("cannot write the video " + path);
-          }
-        }
-        video_.write(out.rgb);
-        return;
-      }
-      render::WritePng(out.rgb, dir_ + "/" + stem + "_" + which + ".png");
-    };
-  }
-
- private:
-  static constexpr int kWidth = 640, kHeight = 480;
-  std::string dir_;
-  double fps_;
-  std::unique_ptr<viz::WorldScene> scene_;  // meshes built once, at the first frame
-  cv::VideoWriter video_;
-};
-
-// The agent of a trial named in KPAM2_INJECT_FAULT: fails at its first step (see runner.h).
-class FaultInjectingAgent : public Agent {
- public:
-  FaultInjectingAgent(std::unique_ptr<Agent> agent, InjectedFault fault) : agent_(std::move(agent)), fault_(fault) {}
-  AgentOutput Step(const AgentInput& input) override {
-    switch (fault_) {
-      case InjectedFault::kSegv:
-        std::signal(SIGSEGV, SIG_DFL);  // past any handler (a sanitizer's): the process dies of SIGSEGV
-        std::raise(SIGSEGV);
-        break;
-      case InjectedFault::kAbort:
-        std::abort();
-      case InjectedFault::kKill:
-        std::raise(SIGKILL);
-        break;
-      case InjectedFault::kThrow:
-        throw std::runtime_error("fault injected by KPAM2_INJECT_FAULT");
-    }
-    return agent_->Step(input);
-  }
-
- private:
-  std::unique_ptr<Agent> agent_;
-  InjectedFault fault_;
-};
-
-// The part of a trial's record that comes from its draws alone (before it runs).
-TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::string& method, const TrialDraws& d) {
-  TrialRecord r;
-  r.trial = d.index;
-  r.id = method + "/" + std::to_string(d.index);
-  r.task = s.task;
-  r.method = method;
-  r.instance = inst.peg.name;
-  r.instance_tuned_on = inst.tuned_on;
-  r.seed = d.seed;
-  r.grasp_perturbation = d.grasp;
-  r.placement = d.placement;
-  r.peg_keypoint_error_m = d.peg_error.translation().norm();
-  r.peg_keypoint_error_rad = Angle(d.peg_error);
-  r.hole_keypoint_error_m = d.hole_error.translation().norm();
-  r.hole_keypoint_error_rad = Angle(d.hole_error);
-  return r;
-}
-
-// One trial of `method` on the draws `d`: builds the setup from the draws (truth for the world,
-// truth × detection error for perception), runs it and fills the record. Never throws for a
-// failure inside the trial: that becomes Failure::kError with the message. `fault`: the agent
-// fails at its first step (KPAM2_INJECT_FAULT).
-TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const std::string& method,
-                        const PoseKeypointEstimator* estimator, const TrialDraws& d, const FrameHook& hook,
-                        const InjectedFault* fault, const std::string& log_path, int log_every,
-                        double frame_period_s, double* physics_s) {
-  TrialRecord r = DrawnRecord(s, inst, method, d);
-
-  PegHoleTrialSetup setup;
-  setup.peg = &inst.peg;
-  setup.hole = &inst.hole;
-  const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
-  setup.X_GO = X_OG.inverse();
-  const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("peg_end");
-  setup.X_GK_est = X_GK_true * d.peg_error;
-  Isometry3 X_WHo = Isometry3::Identity();  // the hole body frame is its hole_top frame
-  X_WHo.linear() = Eigen::AngleAxisd(d.placement[2], Vector3::UnitZ()).toRotationMatrix();
-  X_WHo.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-  setup.X_WH = X_WHo * inst.hole.keypoints.at("hole_top");
-  setup.X_WH_est = setup.X_WH * d.hole_error;
-  setup.approach_height_m = s.approach_height_m;
-  setup.time_limit_s = s.time_limit_s;
-  setup.success_depth_m = s.success_depth_m;
-  setup.force_limit_N = s.force_limit_N;
-  setup.clearance_m = s.hole.clearance_m;
-  setup.sim = s.sim;
-  setup.sensor_seed = d.sensor_seed;
-  setup.frame_period_s = hook ? frame_period_s : 0;
-  std::shared_ptr<TrialLog> log;
-  if (!log_path.empty()) {
-    log = std::make_shared<TrialLog>(log_path, setup.X_WH, inst.peg.keypoints.at("peg_end"), inst.peg.name, log_every);
-    setup.on_step = [log](const sim::World& world, const StepRecord& step) { log->Row(world, step); };
-  }
-  if (estimator) {
-    const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
-    setup.estimate_grasped = [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
-                                                      const Isometry3& X_GK_detected) {
-      const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
-      GraspedEstimate e;
-      e.ok = p.ok;
-      e.detail = p.detail;
-      e.X_GK = p.X_GK;
-      e.fitness = p.fitness;
-      e.rmse_m = p.rmse_m;
-      e.points = p.cloud_points;
-      return e;
-    };
-  }
-  try {
-    std::unique_ptr<Agent> agent = MakeAgent(method, s);
-    if (fault) agent = std::make_unique<FaultInjectingAgent>(std::move(agent), *fault);
-    const PegHoleOutcome out = RunPegHoleTrial(robot, setup, *agent, hook);
-    r.success = out.success;
-    r.failure = out.failure;
-    r.failure_detail = out.detail;
-    r.final_depth_m = out.final_depth_m;
-    r.final_lateral_m = out.final_lateral_m;
-    r.peak_force_N = out.peak_force_N;
-    r.peak_penetration_m = out.peak_penetration_m;
-    r.penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
-    r.sim_time_s = out.sim_time_s;
-    if (out.estimate) {
-      r.registration_fitness = out.estimate->fitness;
-      r.registration_rmse_m = out.estimate->rmse_m;
-      r.registration_points = out.estimate->points;
-    }
-    if (out.estimate && !out.estimate->ok) {
-      r.estimate_error_m = r.estimate_error_rad = std::numeric_limits<double>::quiet_NaN();
-    } else {
-      const Isometry3 E = X_GK_true.inverse() * out.X_GK_used;
-      r.estimate_error_m = E.translation().norm();
-      r.estimate_error_rad = Angle(E);
-    }
-    *physics_s = out.physics_wall_s;
-  } catch (const std::exception& e) {
-    r.success = false;
-    r.failure = Failure::kError;
-    r.failure_detail = e.what();
-  }
-  return r;
-}
 
 // A finished trial, as it goes into the result files.
 struct TrialOutput {
@@ -259,14 +73,13 @@ struct JobContext {
 // Runs one job (renders included) and times it.
 TrialOutput RunJob(const JobContext& c, const Job& job) {
   const Scenario& s = *c.scenario;
-  TrialRenderer renderer(c.render_dir, c.video_fps);
   FrameHook hook;
   const TrialDraws d = DrawTrial(s, job.index);
   const int sample = c.render_sample >= 0 ? c.render_sample : s.renders;
   if (c.render != RenderMode::kNone && job.index < sample) {
     Isometry3 X_WH = Isometry3::Identity();
     X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-    hook = renderer.Hook(job.method + "_" + std::to_string(job.index), X_WH);
+    hook = TrialRenderHook(c.render_dir, c.video_fps, job.method + "_" + std::to_string(job.index), X_WH);
   }
   const auto fault = c.faults.find(job.id());
   double physics_s = 0;
@@ -466,87 +279,6 @@ void RunIsolated(const JobContext& c, const std::vector<const Job*>& pending, in
 }
 
 }  // namespace
-
-std::map<std::string, InjectedFault> ParseInjectedFaults(const char* value) {
-  std::map<std::string, InjectedFault> faults;
-  if (value == nullptr) return faults;
-  const std::string text = value;
-  const auto bad = [&](const std::string& why) {
-    return InputError("KPAM2_INJECT_FAULT", "", "expected TRIAL_ID:KIND[,TRIAL_ID:KIND…] with KIND one of segv, abort, kill, "
-                                              "throw (a test-only variable); " + why + " in \"" + text + "\"");
-  };
-  if (text.empty()) return faults;
-  for (size_t begin = 0, comma = 0; comma != std::string::npos; begin = comma + 1) {
-    comma = text.find(',', begin);
-    const std::string item = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
-    const size_t colon = item.rfind(':');
-    if (colon == std::string::npos || colon == 0) throw bad("no TRIAL_ID:KIND at \"" + item + "\"");
-    const std::string id = item.substr(0, colon), kind = item.substr(colon + 1);
-    static const std::pair<const char*, InjectedFault> kKinds[] = {
-        {"segv", InjectedFault::kSegv}, {"abort", InjectedFault::kAbort}, {"kill", InjectedFault::kKill},
-        {"throw", InjectedFault::kThrow}};
-    bool known = false;
-    for (const auto& [name, fault] : kKinds) {
-      if (kind == name) {
-        faults[id] = fault;
-        known = true;
-      }
-    }
-    if (!known) throw bad("unknown kind \"" + kind + "\"");
-  }
-  return faults;
-}
-
-InstanceObjects BuildInstanceObjects(const Scenario& s, const InstanceSpec& spec, const std::string& objects_out) {
-  InstanceObjects p;
-  if (!spec.mesh_path.empty()) {
-    p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3, objects_out);
-  } else {
-    objects::PegParams params = spec.params ? *spec.params
-                                            : objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects",
-                                                                      spec.catalog, CatalogDir(s.task));
-    params.name = spec.name;
-    p.peg = objects::MakePeg(params, objects_out);
-  }
-  p.peg.name = spec.name;
-  p.hole = objects::MakeHoleFor(p.peg, s.hole, objects_out);
-  p.tuned_on = spec.tuned_on;
-  return p;
-}
-
-std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario) {
-  if (method == "closed_loop") {
-    InsertionAgentParams p;
-    return std::make_unique<InsertionAgent>(p);
-  }
-  if (method == "open_loop") {
-    OpenLoopAgentParams p;
-    return std::make_unique<OpenLoopAgent>(p);
-  }
-  if (method == "pose_6dof") {  // the same closed-loop agent on the pose estimate
-    InsertionAgentParams p;
-    return std::make_unique<InsertionAgent>(p);
-  }
-  throw InputError(scenario.source, "/methods", "unknown method '" + method + "'");
-}
-
-std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::string& method, const Scenario& s,
-                                                                  const std::string& objects_out) {
-  if (method != "pose_6dof") return nullptr;  // the keypoint methods act on the detection
-  const PoseBaselineSpec& spec = s.pose_6dof;
-  objects::PegParams params = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.template_catalog, CatalogDir(s.task));
-  params.name = "template_" + spec.template_catalog;
-  const objects::ObjectInstance templ = objects::MakePeg(params, objects_out);
-  PoseEstimatorParams p;
-  p.width = spec.width_px;
-  p.height = spec.height_px;
-  p.fov_y_rad = spec.fov_y_rad;
-  p.distance_m = spec.distance_m;
-  p.views = spec.views;
-  p.noise = spec.noise;
-  p.template_points = spec.template_points;
-  return std::make_shared<PoseKeypointEstimator>(templ, "peg_end", p);
-}
 
 RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   JobContext context;
