@@ -25,6 +25,15 @@ std::string TestDir(const std::string& name) {
   return (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()))).string();
 }
 
+// A run into TestDir(name), replacing what an earlier run left there, without progress output.
+RunOptions QuietRun(const std::string& name) {
+  RunOptions o;
+  o.out_dir = TestDir(name);
+  o.progress = false;
+  o.existing = ExistingResults::kOverwrite;
+  return o;
+}
+
 
 struct Fixture {
   objects::ObjectInstance peg, hole;
@@ -94,10 +103,7 @@ TEST(PegHoleTask, OpenLoopJamsOnAOnePointFiveMillimetreErrorAndClosedLoopRecover
 TEST(PegHoleTask, PaperTrialTenInsertsAfterSlidingOverTheLip) {
   const std::string src = KPAM2_SOURCE_DIR;
   const Scenario scenario = LoadScenario(src + "/scenarios/paper/peg_hole.json", src + "/objects");
-  RunOptions o;
-  o.out_dir = TestDir("kpam2_paper_trial_10");
-  o.progress = false;
-  o.existing = ExistingResults::kOverwrite;
+  RunOptions o = QuietRun("kpam2_paper_trial_10");
   int jobs = 0;
   for (const MethodSpec& m : scenario.methods) jobs += m.trials;
   o.shard = Shard{10, jobs};  // job 10 of the method-major list: closed_loop/10
@@ -117,10 +123,7 @@ TEST(PegHoleTask, PaperTrialTenInsertsAfterSlidingOverTheLip) {
 TEST(PegHoleTask, PoseBaselineKeypointErrorGrowsWithTheDifferenceFromTheTemplate) {
   const std::string src = KPAM2_SOURCE_DIR;
   const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/pose_small.json", src + "/objects");
-  RunOptions o;
-  o.out_dir = TestDir("kpam2_pose_small");
-  o.progress = false;
-  o.existing = ExistingResults::kOverwrite;
+  RunOptions o = QuietRun("kpam2_pose_small");
   o.threads = 2;
   const RunResult r = RunScenario(scenario, o);
   ASSERT_EQ(r.records.size(), 4u);
@@ -148,10 +151,7 @@ TEST(PegHoleTask, LoggingChangesNoResult) {
   const std::string src = KPAM2_SOURCE_DIR;
   const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/tiny.json", src + "/objects");
   const auto run = [&](const std::string& name, bool log) {
-    RunOptions o;
-    o.out_dir = TestDir(name);
-    o.progress = false;
-    o.existing = ExistingResults::kOverwrite;
+    RunOptions o = QuietRun(name);
     o.log_all = log;
     o.log_every = 1;
     return RunScenario(scenario, o);
@@ -186,10 +186,7 @@ TEST(PegHoleTask, RenderingChangesNoResultAndVideosCoverTheTrial) {
   const std::string src = KPAM2_SOURCE_DIR;
   const Scenario scenario = LoadScenario(src + "/tests/data/scenarios/tiny.json", src + "/objects");
   const auto run = [&](const std::string& name, RenderMode mode) {
-    RunOptions o;
-    o.out_dir = TestDir(name);
-    o.progress = false;
-    o.existing = ExistingResults::kOverwrite;
+    RunOptions o = QuietRun(name);
     o.render = mode;
     o.render_sample = 1;
     o.video_fps = 20;
