@@ -6,6 +6,8 @@
 #include <deque>
 
 #include "common/error.h"
+#include "experiment/lego_task.h"
+#include "objects/lego.h"
 #include "perception/kinematic_tracker.h"
 #include "robot/kinematics.h"
 #include "sim/robot_io.h"
@@ -134,6 +136,12 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   seed[3] = -1.6;
   seed[5] = 1.0;
   seed[0] = std::atan2(X_WK_start.translation().y(), X_WK_start.translation().x());
+  for (const std::string& finger : ArmFrames{}.finger_joints) {
+    for (size_t j = 0; j < robot.links().size(); ++j) {
+      const Link& l = robot.links()[j];
+      if (l.joint_name == finger && l.q_index >= 0) seed[l.q_index] = s.finger_opening_m;
+    }
+  }
   Isometry3 X_GK_est = s.X_GK_est;
   IkResult ik = SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK_est,
                                        X_WK_start, seed, 400);
@@ -190,7 +198,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   const Vector6 F_rest_S = F_sum / f_count;
   const RobotModel controller_model = IdentifyPayload(robot, ik.q, F_rest_S, X_GK_est, g);
 
-  const KinematicKeypointTracker perception(tool, sensor, "peg_end", X_GK_est, {{"hole_top", s.X_WH_est}});
+  const KinematicKeypointTracker perception(tool, sensor, s.held_keypoint, X_GK_est, {{s.fixture_keypoint, s.X_WH_est}});
   const TorqueController controller(s.controller);
   const AttachedFrame K{tool, X_GK_est};
   const Isometry3 X_NW = s.X_WH_est.inverse();
@@ -271,10 +279,23 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   out.trial_wall_s = std::chrono::duration<double>(Clock::now() - trial_start).count();
 
   // Score from the true state.
-  const Isometry3 X_WK_true = world.CalcLinkPoseFromSim(peg_link) * s.peg->keypoints.at("peg_end");
+  const Isometry3 X_WK_true = world.CalcLinkPoseFromSim(peg_link) * s.peg->keypoints.at(s.held_keypoint);
   const Vector3 p_HK = s.X_WH.inverse() * X_WK_true.translation();
   out.final_depth_m = -p_HK.z();
   out.final_lateral_m = p_HK.head<2>().norm();
+  if (s.scoring == Scoring::kBrickOnStuds) {
+    if (out.failure == Failure::kSimDiverged) return out;
+    if (hook) hook(world, "last");
+    const BrickPlacement b = ClassifyBrickPlacement(s.X_WH.inverse() * X_WK_true, objects::kLegoPitchM);
+    out.success = out.failure == Failure::kNone && b.success;
+    if (out.failure == Failure::kNone) {
+      out.failure = b.failure;
+      out.detail = b.detail;
+    } else if (out.detail.empty()) {
+      out.detail = "brick state: " + (b.success ? std::string("seated") : b.detail);
+    }
+    return out;
+  }
   const double opening = Inradius(s.hole->section_xy);
   const bool inside = out.final_lateral_m <= (opening > 0 ? opening : 1e9);
   if (out.failure == Failure::kSimDiverged) return out;

@@ -41,9 +41,20 @@ struct StepRecord {
   Vector6 F_S_S = Vector6::Zero();     // the wrist sensor's reading [τ; f] at S, in S
 };
 
+// How the end state is judged: the peg's depth in the hole (peg-hole, USB), or where a LEGO brick
+// sits on the baseplate's studs (lego_task.h).
+enum class Scoring { kInsertion, kBrickOnStuds };
+
+// The insertion-type tasks (peg-hole, USB port, LEGO) share this trial: a held object whose
+// keypoint goes onto a fixture's keypoint. The names below are the peg-hole's; LEGO uses
+// brick_bottom / stud_target.
 struct PegHoleTrialSetup {
-  const objects::ObjectInstance* peg = nullptr;
-  const objects::ObjectInstance* hole = nullptr;
+  const objects::ObjectInstance* peg = nullptr;   // the held object
+  const objects::ObjectInstance* hole = nullptr;  // the fixture
+  std::string held_keypoint = "peg_end";
+  std::string fixture_keypoint = "hole_top";
+  Scoring scoring = Scoring::kInsertion;
+  double finger_opening_m = 0;                 // each finger's joint position (0: closed, inside the handle)
   Isometry3 X_GO = Isometry3::Identity();      // true grasp: the peg frame O in the tool frame G
   Isometry3 X_WH = Isometry3::Identity();      // true hole frame (= hole_top) in W
   Isometry3 X_GK_est = Isometry3::Identity();  // perceived peg_end in G (one noisy detection)

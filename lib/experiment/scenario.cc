@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "experiment/json_fields.h"
+#include "objects/lego.h"
 #include "objects/object_instance.h"
 #include "objects/peg_params_json.h"
 #include "objects/user_mesh.h"
@@ -26,8 +27,8 @@ using internal::Unit;
 const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
-    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "kpam2"};
-const std::vector<std::string> kTasks = {"peg_hole", "usb_port"};
+    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "lego", "kpam2"};
+const std::vector<std::string> kTasks = {"peg_hole", "usb_port", "lego_block"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
 const std::vector<std::string> kMethodsNotYet = {};
 
@@ -97,6 +98,7 @@ class Catalog {
  public:
   Catalog(std::string objects_dir, std::string category_dir)
       : objects_dir_(std::move(objects_dir)), category_dir_(std::move(category_dir)) {}
+  bool bricks() const { return category_dir_ == "lego"; }
   const std::string& dir() const { return objects_dir_; }
   const std::string& category_dir() const { return category_dir_; }
   // The catalog's names, or nullptr with `problem` set.
@@ -137,9 +139,13 @@ void ReadCatalogInstance(FieldReader& r, const Json& j, const std::string& ptr, 
     return;
   }
   try {
-    objects::LoadCatalogPeg(catalog.dir(), spec->catalog, catalog.category_dir());
+    if (catalog.bricks()) {
+      objects::LoadCatalogBrick(catalog.dir(), spec->catalog);
+    } else {
+      objects::LoadCatalogPeg(catalog.dir(), spec->catalog, catalog.category_dir());
+    }
   } catch (const std::exception& e) {
-    r.Error(here, "catalog peg \"" + spec->catalog + "\" is invalid: " + e.what());
+    r.Error(here, "catalog entry \"" + spec->catalog + "\" is invalid: " + e.what());
   }
 }
 
@@ -198,6 +204,9 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
     } else if (j.contains("catalog")) {
       ReadCatalogInstance(r, j, ptr, catalog, &spec);
       spec.name = spec.catalog;
+    } else if (catalog.bricks()) {
+      r.Error(j.contains("params") ? Child(ptr, "params") : Child(ptr, "mesh"),
+              "expected \"catalog\": the lego_block task takes its bricks from objects/lego/");
     } else if (j.contains("params")) {
       const std::string here = Child(ptr, "params");
       if (j.at("params").is_object()) {
@@ -241,11 +250,22 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
 // cannot judge (empty, not a closed surface, not convex, peg_end off the axis) or a hole that
 // cannot be made is reported here, before anything is written.
 void CheckInstanceObjects(FieldReader& r, const std::vector<InstanceSpec>& specs, const std::map<size_t, size_t>& clean,
-                          const objects::HoleParams* hole, const std::string& objects_dir,
-                          const std::string& category_dir) {
+                          const objects::HoleParams* hole, const objects::LegoFitParams* lego,
+                          const std::string& objects_dir, const std::string& category_dir) {
   for (const auto& [i, k] : clean) {
     const InstanceSpec& spec = specs[k];
     const std::string ptr = Child("/instances", i);
+    if (category_dir == "lego") {
+      if (!lego) continue;
+      try {
+        objects::BrickParams params = objects::LoadCatalogBrick(objects_dir, spec.catalog);
+        params.name = spec.name;
+        objects::BuildBaseplateFor(objects::BuildBrick(params, *lego), *lego);
+      } catch (const std::exception& e) {
+        r.Error(ptr, std::string("cannot build this brick and its baseplate: ") + e.what());
+      }
+      continue;
+    }
     objects::ObjectInstance peg;
     try {
       if (!spec.mesh_path.empty()) {
@@ -404,6 +424,15 @@ void ReadHole(FieldReader& r, const Json& root, objects::HoleParams* h) {
   r.Number(j, "/hole", "base_mm", Unit::kMm, kHoleBaseMm, &h->base_m);
 }
 
+void ReadLego(FieldReader& r, const Json& root, objects::LegoFitParams* l) {
+  if (!root.contains("lego")) return;
+  const Json& j = root.at("lego");
+  if (!r.Object(j, "/lego", {"clearance_mm", "stud_lead_in_mm", "margin_studs"})) return;
+  r.Number(j, "/lego", "clearance_mm", Unit::kMm, Bounds{0, objects::kMaxLegoClearanceM * 1e3}, &l->clearance_m);
+  r.Number(j, "/lego", "stud_lead_in_mm", Unit::kMm, Bounds{0, objects::kMaxLegoLeadInM * 1e3}, &l->stud_lead_in_m);
+  r.Integer(j, "/lego", "margin_studs", 0, objects::kMaxLegoMarginStuds, &l->margin_studs);
+}
+
 void ReadMethods(FieldReader& r, const Json& root, std::vector<MethodSpec>* out) {
   if (!r.Require(root, "", "methods", "a non-empty array of {name, trials}")) return;
   const Json& arr = root.at("methods");
@@ -486,7 +515,9 @@ Json ParseFile(const std::string& path) {
 
 }  // namespace
 
-std::string CatalogDir(const std::string& task) { return task == "usb_port" ? "usb" : "pegs"; }
+std::string CatalogDir(const std::string& task) {
+  return task == "usb_port" ? "usb" : task == "lego_block" ? "lego" : "pegs";
+}
 
 Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   const Json root = ParseFile(path);
@@ -521,6 +552,12 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   const size_t errors_before_hole = errors.size();
   ReadHole(r, root, &s.hole);
   bool hole_clean = errors.size() == errors_before_hole;
+  const size_t errors_before_lego = errors.size();
+  ReadLego(r, root, &s.lego);
+  const bool lego_clean = errors.size() == errors_before_lego;
+  if (root.contains("lego") && s.task != "lego_block" && lego_clean) {
+    r.Error("/lego", "expected only with \"task\": \"lego_block\"");
+  }
   ReadMethods(r, root, &s.methods);
   r.Number(root, "", "time_limit_s", Unit::kSi, kTimeLimitS, &s.time_limit_s);
   r.Number(root, "", "success_depth_mm", Unit::kMm, kSuccessDepthMm, &s.success_depth_m);
@@ -540,8 +577,8 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
                                      internal::FormatShortest(FromSi(s.hole.depth_m, Unit::kMm)) + " mm), got " +
                                      internal::FormatShortest(FromSi(s.success_depth_m, Unit::kMm)));
   }
-  CheckInstanceObjects(r, s.instances, instance_clean, hole_clean ? &s.hole : nullptr, catalog.dir(),
-                       catalog.category_dir());
+  CheckInstanceObjects(r, s.instances, instance_clean, hole_clean ? &s.hole : nullptr, lego_clean ? &s.lego : nullptr,
+                       catalog.dir(), catalog.category_dir());
   errors.ThrowIfAny();
   return s;
 }

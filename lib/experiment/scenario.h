@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "objects/lego.h"
 #include "objects/peg_hole.h"
 #include "perception/camera_params.h"
 #include "sim/world.h"
@@ -87,7 +88,8 @@ struct Scenario {
   std::string source;                 // the file it was read from
   std::string name;
   std::string description;            // why these magnitudes, in words
-  std::string task = "peg_hole";        // or "usb_port": the same insertion task on the USB category
+  std::string task = "peg_hole";        // "usb_port": the same insertion task on the USB category;
+                                        // "lego_block": bricks onto a baseplate (objects/lego.h)
   std::vector<InstanceSpec> instances;
   // trial i uses instance i % instances.size() (so every method sees every instance equally)
   GraspPerturbation grasp;
@@ -95,6 +97,7 @@ struct Scenario {
   PerceptionSpec perception;
   PoseBaselineSpec pose_6dof;
   objects::HoleParams hole;
+  objects::LegoFitParams lego;          // task lego_block: the fit of the bricks on the studs
   std::vector<MethodSpec> methods;
   std::uint64_t seed = 1;
   double time_limit_s = 20.0;         // simulated time per trial
@@ -113,7 +116,8 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path, const std::string& objects_dir);
 
 // The catalog directory (under objects/) a task's instances come from: "pegs" for peg_hole,
-// "usb" for usb_port (USB drives: pegs with the standard USB-A plug, ports with their tongue).
+// "usb" for usb_port (USB drives: pegs with the standard USB-A plug, ports with their tongue),
+// "lego" for lego_block (bricks, objects/lego.h).
 std::string CatalogDir(const std::string& task);
 
 // The scenario with every default filled in, as JSON text (stable key order, units in key names),

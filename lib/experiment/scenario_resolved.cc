@@ -96,6 +96,11 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   j["hole"]["chamfer_mm"] = FromSi(s.hole.chamfer_m, Unit::kMm);
   j["hole"]["wall_mm"] = FromSi(s.hole.wall_m, Unit::kMm);
   j["hole"]["base_mm"] = FromSi(s.hole.base_m, Unit::kMm);
+  if (s.task == "lego_block") {  // (only there: the other tasks' resolved files, and hashes, stay as they were)
+    j["lego"]["clearance_mm"] = FromSi(s.lego.clearance_m, Unit::kMm);
+    j["lego"]["stud_lead_in_mm"] = FromSi(s.lego.stud_lead_in_m, Unit::kMm);
+    j["lego"]["margin_studs"] = s.lego.margin_studs;
+  }
   j["methods"] = OJson::array();
   for (const auto& m : s.methods) j["methods"].push_back(OJson{{"name", m.name}, {"trials", m.trials}});
   j["time_limit_s"] = s.time_limit_s;

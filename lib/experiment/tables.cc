@@ -33,7 +33,8 @@ constexpr IdName kMethods[] = {{"closed_loop", "Our method (closed loop)"},
 constexpr Failure kReasons[] = {Failure::kJam,         Failure::kNoOverlap, Failure::kCollisionWithFixture,
                                 Failure::kForceLimit,  Failure::kTimeout,   Failure::kJointLimit,
                                 Failure::kSimDiverged, Failure::kError,     Failure::kCrash,
-                                Failure::kRegistrationFailed, Failure::kWrongWayRound};
+                                Failure::kRegistrationFailed, Failure::kWrongWayRound,
+                                Failure::kOffByStud, Failure::kNotSeated};
 
 // Canonical position: known ids by their table index, unknown ids after them (then by name).
 template <size_t N>

@@ -10,9 +10,11 @@
 #include <opencv2/videoio.hpp>
 
 #include "agent/insertion_agent.h"
+#include "agent/lego_agent.h"
 #include "agent/open_loop_agent.h"
 #include "common/error.h"
 #include "experiment/trial_log.h"
+#include "objects/lego.h"
 #include "objects/peg_params_json.h"
 #include "objects/user_mesh.h"
 #include "perception/pose_estimator.h"
@@ -22,6 +24,10 @@
 namespace kpam2::experiment {
 namespace {
 
+bool IsLego(const Scenario& s) { return s.task == "lego_block"; }
+// The held object's and the fixture's keypoints of the task.
+const char* HeldKeypoint(const Scenario& s) { return IsLego(s) ? "brick_bottom" : "peg_end"; }
+const char* FixtureKeypoint(const Scenario& s) { return IsLego(s) ? "stud_target" : "hole_top"; }
 
 double Angle(const Isometry3& E) { return Eigen::AngleAxisd(E.linear()).angle(); }
 
@@ -136,14 +142,23 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   PegHoleTrialSetup setup;
   setup.peg = &inst.peg;
   setup.hole = &inst.hole;
+  setup.held_keypoint = HeldKeypoint(s);
+  setup.fixture_keypoint = FixtureKeypoint(s);
+  if (IsLego(s)) {
+    setup.scoring = Scoring::kBrickOnStuds;
+    setup.finger_opening_m = 0.5 * inst.peg.grasp_width_m;  // the fingertips on the brick's sides
+  }
   const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
   setup.X_GO = X_OG.inverse();
-  const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("peg_end");
+  const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at(setup.held_keypoint);
   setup.X_GK_est = X_GK_true * d.peg_error;
-  Isometry3 X_WHo = Isometry3::Identity();  // the hole body frame is its hole_top frame
+  // The fixture's body frame is its keypoint's frame, at the fixture's top above the table.
+  const auto top = inst.hole.parameters.find("top_z_m");
+  Isometry3 X_WHo = Isometry3::Identity();
   X_WHo.linear() = Eigen::AngleAxisd(d.placement[2], Vector3::UnitZ()).toRotationMatrix();
-  X_WHo.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-  setup.X_WH = X_WHo * inst.hole.keypoints.at("hole_top");
+  X_WHo.translation() = Vector3(d.placement[0], d.placement[1],
+                                top != inst.hole.parameters.end() ? top->second : s.hole.depth_m + s.hole.base_m);
+  setup.X_WH = X_WHo * inst.hole.keypoints.at(setup.fixture_keypoint);
   setup.X_WH_est = setup.X_WH * d.hole_error;
   setup.approach_height_m = s.approach_height_m;
   setup.time_limit_s = s.time_limit_s;
@@ -155,7 +170,8 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   setup.frame_period_s = hook ? frame_period_s : 0;
   std::shared_ptr<TrialLog> log;
   if (!log_path.empty()) {
-    log = std::make_shared<TrialLog>(log_path, setup.X_WH, inst.peg.keypoints.at("peg_end"), inst.peg.name, log_every);
+    log = std::make_shared<TrialLog>(log_path, setup.X_WH, inst.peg.keypoints.at(setup.held_keypoint), inst.peg.name,
+                                     log_every);
     setup.on_step = [log](const sim::World& world, const StepRecord& step) { log->Row(world, step); };
   }
   if (estimator) {
@@ -184,7 +200,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
     r.final_lateral_m = out.final_lateral_m;
     r.peak_force_N = out.peak_force_N;
     r.peak_penetration_m = out.peak_penetration_m;
-    r.penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
+    r.penetration_flag = out.peak_penetration_m > 0.5 * (IsLego(s) ? s.lego.clearance_m : s.hole.clearance_m);
     r.sim_time_s = out.sim_time_s;
     if (out.estimate) {
       r.registration_fitness = out.estimate->fitness;
@@ -240,6 +256,14 @@ std::map<std::string, InjectedFault> ParseInjectedFaults(const char* value) {
 
 InstanceObjects BuildInstanceObjects(const Scenario& s, const InstanceSpec& spec, const std::string& objects_out) {
   InstanceObjects p;
+  if (IsLego(s)) {
+    objects::BrickParams params = objects::LoadCatalogBrick(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.catalog);
+    params.name = spec.name;
+    p.peg = objects::MakeBrick(params, s.lego, objects_out);
+    p.hole = objects::MakeBaseplateFor(p.peg, s.lego, objects_out);
+    p.tuned_on = spec.tuned_on;
+    return p;
+  }
   if (!spec.mesh_path.empty()) {
     p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3, objects_out);
   } else {
@@ -256,6 +280,16 @@ InstanceObjects BuildInstanceObjects(const Scenario& s, const InstanceSpec& spec
 }
 
 std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario) {
+  if (IsLego(scenario)) {
+    if (method == "closed_loop" || method == "pose_6dof") return std::make_unique<LegoAgent>(LegoAgentParams{});
+    if (method == "open_loop") {
+      // The same trajectory without feedback: level over the perceived target, descend until the
+      // brick bottom is 2 mm below the perceived plate (pressing ~6 N when seated), hold.
+      OpenLoopAgentParams p;
+      p.target_depth_m = 0.002;
+      return std::make_unique<OpenLoopAgent>(p);
+    }
+  }
   if (method == "closed_loop") {
     InsertionAgentParams p;
     return std::make_unique<InsertionAgent>(p);
@@ -275,9 +309,17 @@ std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::str
                                                                   const std::string& objects_out) {
   if (method != "pose_6dof") return nullptr;  // the keypoint methods act on the detection
   const PoseBaselineSpec& spec = s.pose_6dof;
-  objects::PegParams params = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.template_catalog, CatalogDir(s.task));
-  params.name = "template_" + spec.template_catalog;
-  const objects::ObjectInstance templ = objects::MakePeg(params, objects_out);
+  const std::string objects_dir = std::string(KPAM2_SOURCE_DIR) + "/objects";
+  objects::ObjectInstance templ;
+  if (IsLego(s)) {
+    objects::BrickParams params = objects::LoadCatalogBrick(objects_dir, spec.template_catalog);
+    params.name = "template_" + spec.template_catalog;
+    templ = objects::MakeBrick(params, s.lego, objects_out);
+  } else {
+    objects::PegParams params = objects::LoadCatalogPeg(objects_dir, spec.template_catalog, CatalogDir(s.task));
+    params.name = "template_" + spec.template_catalog;
+    templ = objects::MakePeg(params, objects_out);
+  }
   PoseEstimatorParams p;
   p.width = spec.width_px;
   p.height = spec.height_px;
@@ -286,7 +328,7 @@ std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::str
   p.views = spec.views;
   p.noise = spec.noise;
   p.template_points = spec.template_points;
-  return std::make_shared<PoseKeypointEstimator>(templ, "peg_end", p);
+  return std::make_shared<PoseKeypointEstimator>(templ, HeldKeypoint(s), p);
 }
 
 

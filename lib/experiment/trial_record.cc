@@ -36,6 +36,8 @@ constexpr FailureName kFailureNames[] = {
     {Failure::kCrash, "crash"},
     {Failure::kRegistrationFailed, "registration_failed"},
     {Failure::kWrongWayRound, "wrong_way_round"},
+    {Failure::kOffByStud, "off_by_stud"},
+    {Failure::kNotSeated, "not_seated"},
 };
 
 // Appends "key": value pairs in call order; one line, no spaces.

@@ -26,6 +26,8 @@ enum class Failure {
   kCrash,                 // the trial's process died (kpam2 run --isolate): signal or exit status in failure_detail
   kRegistrationFailed,    // the method's perception gave no estimate (pose_6dof: ICP did not converge)
   kWrongWayRound,         // a keyed fixture (USB port): the plug ended turned by more than 90° about its axis
+  kOffByStud,             // LEGO: the brick seated on the baseplate, but a whole number of studs off the target
+  kNotSeated,             // LEGO: the brick ended on the stud tops (never engaged)
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument

@@ -6,6 +6,7 @@ add_library(kpam2_objects STATIC
   object_instance.cc
   peg_hole.cc
   hole.cc
+  lego.cc
   peg_params_json.cc
   user_mesh.cc
 )
