@@ -30,6 +30,7 @@
 #include "experiment/sweep.h"
 #include "experiment/tables.h"
 #include "experiment/trial.h"
+#include "objects/lego.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -77,9 +78,12 @@ TrialOutput RunJob(const JobContext& c, const Job& job) {
   const TrialDraws d = DrawTrial(s, job.index);
   const int sample = c.render_sample >= 0 ? c.render_sample : s.renders;
   if (c.render != RenderMode::kNone && job.index < sample) {
+    const TaskView view = DefaultTaskView(s.task);
     Isometry3 X_WH = Isometry3::Identity();
     X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-    hook = TrialRenderHook(c.render_dir, c.video_fps, job.method + "_" + std::to_string(job.index), X_WH);
+    if (s.task == "lego_block") X_WH.translation().z() = objects::kLegoPlateThicknessM;
+    if (view.turns_with_fixture) X_WH.linear() = Eigen::AngleAxisd(d.placement[2], Vector3::UnitZ()).toRotationMatrix();
+    hook = TrialRenderHook(c.render_dir, c.video_fps, job.method + "_" + std::to_string(job.index), X_WH, view);
   }
   const auto fault = c.faults.find(job.id());
   double physics_s = 0;

@@ -38,6 +38,7 @@ struct RenderState {
   std::string stem;
   Isometry3 X_WH;
   double fps = 25;
+  TaskView view;
   std::unique_ptr<viz::WorldScene> scene;
   cv::VideoWriter video;
   ~RenderState() {
@@ -47,8 +48,10 @@ struct RenderState {
 
 }  // namespace
 
-FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string& stem, const Isometry3& X_WH) {
+FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string& stem, const Isometry3& X_WH,
+                          const TaskView& view) {
   auto state = std::make_shared<RenderState>();
+  state->view = view;
   state->dir = dir;
   state->stem = stem;
   state->X_WH = X_WH;
@@ -61,8 +64,8 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
     if (!state->scene) state->scene = std::make_unique<viz::WorldScene>(world);
     const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, 40 * M_PI / 180);
     // A photographer's view of the task: in front of the fixture, a little above it, close.
-    const Vector3 target = state->X_WH.translation() + Vector3(0, 0, 0.05);
-    const Isometry3 X_WC = render::LookAt(target + Vector3(0.22, -0.28, 0.15), target, Vector3::UnitZ());
+    const Vector3 target = state->X_WH * state->view.target_H;
+    const Isometry3 X_WC = render::LookAt(state->X_WH * state->view.eye_H, target, Vector3::UnitZ());
     render::Scene frame = state->scene->Calc(world);
     frame.background = Eigen::Vector3f(0.86f, 0.87f, 0.89f);
     const auto out = render::Render(*context, frame, X_WC, intr, {true, false, false});
@@ -78,6 +81,16 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
     }
     render::WritePng(out.rgb, state->dir + "/" + state->stem + "_" + which + ".png");
   };
+}
+
+TaskView DefaultTaskView(const std::string& task) {
+  TaskView v;
+  if (task == "lego_block") {  // close, low and from the brick's end: the fingers hold its sides
+    v.target_H = Vector3(0, 0, 0.006);
+    v.eye_H = Vector3(0.11, -0.035, 0.045);
+    v.turns_with_fixture = true;
+  }
+  return v;
 }
 
 namespace {

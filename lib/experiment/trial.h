@@ -18,8 +18,15 @@ namespace kpam2::experiment {
 using InstancePair = InstanceObjects;
 
 // Renders into `dir`: keyframes as <stem>_first/_contact/_last.png and, for "frame" calls, the
-// video <stem>.mp4 at `fps`. X_WH: the fixture, which the camera looks at.
-FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string& stem, const Isometry3& X_WH);
+// video <stem>.mp4 at `fps`. X_WH: the fixture, which the camera looks at (`view`, in its frame).
+struct TaskView {
+  Vector3 target_H = Vector3(0, 0, 0.05);        // what the camera looks at
+  Vector3 eye_H = Vector3(0.22, -0.28, 0.20);    // where it is
+  bool turns_with_fixture = false;               // false: X_WH's rotation is ignored (eye in W's axes)
+};
+TaskView DefaultTaskView(const std::string& task);
+FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string& stem, const Isometry3& X_WH,
+                          const TaskView& view = {});
 
 // The part of a trial's record that comes from its draws alone (before it runs).
 TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::string& method, const TrialDraws& d);
