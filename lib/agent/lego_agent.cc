@@ -116,19 +116,45 @@ AgentOutput LegoAgent::Step(const AgentInput& in) {
     }
     case Phase::kTest: {
       // A light push, compliant across and in yaw: inside the lead-in the studs pull it onto the grid.
-      X_ref_.linear() = Level();
+      // Settling on the lead-ins (from the search): the yaw sweeps too, since a brick turned by
+      // more than the clearance over its length stays on the slopes.
+      const double sweep = settling_ ? std::min(1.0, elapsed / (0.5 * p_.settle_time_s)) * p_.settle_yaw_rad *
+                                           std::sin(2 * M_PI * p_.settle_yaw_hz * elapsed)
+                                     : 0.0;
+      X_ref_.linear() = Eigen::AngleAxisd(sweep, Vector3::UnitZ()).toRotationMatrix() * Level();
       X_ref_.translation() = Vector3(anchor_N_.x(), anchor_N_.y(), p.z());
       if (contact_z_m_ - p.z() > p_.drop_m) {
         anchor_N_ = Vector3(p.x(), p.y(), 0);
         Enter(Phase::kPress, t, X_NK);
-      } else if (elapsed > (settling_ ? p_.settle_time_s : p_.test_time_s)) {
-        if (settling_) anchor_N_ = spiral_anchor_N_;  // back onto the spiral where it left it
-        if (!settling_) spiral_angle_ = 0;
+      } else if (!settling_ && elapsed > p_.test_time_s && contact_z_m_ > p_.stud_height_m - p_.low_contact_m) {
+        spiral_angle_ = 0;  // touched about where the stud tops are perceived: search
+        searched_s_ = 0;
+        Enter(Phase::kSearch, t, X_NK);
+      } else if (!settling_ && elapsed > p_.test_time_s) {
+        // The nudge: a brick on the stud tops follows it; one already engaged (it may have gone
+        // straight in on the way down) does not, and is pressed home.
+        if (elapsed - in.dt_s <= p_.test_time_s) before_nudge_N_ = p;
+        X_ref_.translation().x() += p_.nudge_m;
+        if (elapsed > p_.test_time_s + p_.nudge_time_s) {
+          if ((p - before_nudge_N_).head<2>().norm() < p_.nudge_moved_m) {
+            Enter(Phase::kPress, t, X_NK);
+          } else {
+            spiral_angle_ = 0;
+            searched_s_ = 0;
+            Enter(Phase::kSearch, t, X_NK);
+          }
+        }
+        return Command(X_ref_, push(p_.test_force_N), ForceControlled(p_.soft_tilt, p_.soft_yaw, p_.stiff_trans),
+                       soft_damp);
+      } else if (settling_ && elapsed > p_.settle_time_s) {
+        anchor_N_ = spiral_anchor_N_;  // back onto the spiral where it left it
         settling_ = false;
         searched_s_ = 0;
         Enter(Phase::kSearch, t, X_NK);
       }
-      return Command(X_ref_, push(p_.test_force_N), ForceControlled(p_.soft_tilt, p_.soft_yaw, p_.soft_trans), soft_damp);
+      return Command(X_ref_, push(p_.test_force_N),
+                     ForceControlled(p_.soft_tilt, settling_ ? p_.settle_yaw_stiffness : p_.soft_yaw, p_.soft_trans),
+                     soft_damp);
     }
     case Phase::kSearch: {
       // An Archimedean spiral r = pitch · angle / 2π about where it first touched, at a constant
@@ -157,13 +183,21 @@ AgentOutput LegoAgent::Step(const AgentInput& in) {
     }
     case Phase::kPress: {
       // Home: a regulated push, soft across and in rotation so that the studs square the brick up.
-      X_ref_.linear() = Level();
+      // The yaw sweeps as while settling: a brick caught on the lead-ins by its turn goes down when
+      // the sweep squares it; a seated one does not move. Done when it has stopped going down.
+      const double ramp = std::clamp((elapsed - p_.press_sweep_after_s) / (0.5 * p_.settle_time_s), 0.0, 1.0);
+      const double sweep = ramp * p_.settle_yaw_rad * std::sin(2 * M_PI * p_.settle_yaw_hz * elapsed);
+      X_ref_.linear() = Eigen::AngleAxisd(sweep, Vector3::UnitZ()).toRotationMatrix() * Level();
       X_ref_.translation() = Vector3(anchor_N_.x(), anchor_N_.y(), p.z());
-      if (Stalled(t, p) || elapsed > p_.press_max_s) Enter(Phase::kDone, t, X_NK);
+      const bool stalled = Stalled(t, p);
+      if ((stalled && elapsed > p_.press_sweep_after_s + p_.settle_time_s) || elapsed > p_.press_max_s)
+        Enter(Phase::kDone, t, X_NK);
       Vector6 d = force_damp;
       d.head<3>().setConstant(p_.press_damp_rot);
       return Command(X_ref_, push(p_.press_force_N),
-                     ForceControlled(p_.press_tilt_stiffness, p_.press_yaw_stiffness, p_.press_lateral_stiffness), d);
+                     ForceControlled(p_.press_tilt_stiffness, ramp > 0 ? p_.settle_yaw_stiffness : p_.press_yaw_stiffness,
+                                     p_.press_lateral_stiffness),
+                     d);
     }
     case Phase::kDone: {
       // Keep the brick where it is with a light push.

@@ -31,9 +31,17 @@ struct LegoAgentParams {
   double max_free_depth_m = 0.003;       // K this far below the perceived plate without contact: in (m)
   double test_force_N = 4.0;             // down force while testing whether it drops (N)
   double test_time_s = 0.30;
+  double low_contact_m = 0.0007;         // first contact this far below the perceived stud tops: it may
+                                         // be in already (a search would drag it), so nudge it first: …
+  double nudge_m = 0.0010;               // … sideways: on the stud tops it slides, …
+  double nudge_time_s = 0.15;            // … engaged (or seated already) it cannot (m, s)
+  double nudge_moved_m = 0.00025;        // moved less than this: engaged
   double drop_m = 0.0007;                // K this far below the first contact: engaged (m)
   double dip_m = 0.00015;                // … this far while searching: on the lead-ins, let it settle (m)
-  double settle_time_s = 0.25;           // settling: soft across, the lead-ins centre it (s)
+  double settle_time_s = 0.8;            // settling: soft across, the lead-ins centre it (s) …
+  double settle_yaw_rad = 1.0 * M_PI / 180;  // … while the yaw sweeps this far either way (rad) …
+  double settle_yaw_hz = 2.0;            // … at this rate (Hz) …
+  double settle_yaw_stiffness = 2.0;     // … with this stiffness (N·m/rad)
   double settle_every_s = 0.3;           // search time between settles (s)
   double search_force_N = 2.5;           // down force while searching (N)
   double search_pitch_m = 0.0006;        // spiral: radius grows this much per turn (m)
@@ -42,12 +50,13 @@ struct LegoAgentParams {
   double search_stiffness = 3000;        // lateral stiffness about the spiral point (N/m)
   double press_force_N = 10.0;           // pressing home (N)
   double press_lateral_stiffness = 300;  // lateral stiffness about where it engaged while pressing (N/m)
-  double press_tilt_stiffness = 2.0;     // while pressing (N·m/rad)
+  double press_tilt_stiffness = 0.5;     // while pressing: a narrow brick levels itself (N·m/rad)
   double press_yaw_stiffness = 0.3;      // while pressing (N·m/rad)
   double press_damp_rot = 0.3;           // while pressing (N·m·s/rad)
   double stall_window_s = 0.3;           // pressed home: K moved less than stall_distance over this
   double stall_distance_m = 0.00005;
-  double press_max_s = 2.0;              // stop pressing after this long (s)
+  double press_sweep_after_s = 0.2;      // pressing: the yaw sweep (settle_*) starts after this (s)
+  double press_max_s = 2.5;              // stop pressing after this long (s)
   double force_axis_damping = 150;       // along N z under force control (N·s/m)
   double soft_trans = 300;               // lateral stiffness while testing (N/m)
   double soft_tilt = 0.5;                // tilt stiffness on the studs: the brick lies flat on them (N·m/rad)
@@ -85,6 +94,7 @@ class LegoAgent final : public Agent {
   double spiral_angle_ = 0;    // rad along the search spiral
   double searched_s_ = 0;      // search time since the last settle
   bool settling_ = false;      // kTest entered from the search (returns to it)
+  Vector3 before_nudge_N_ = Vector3::Zero();
   Vector3 anchor_N_ = Vector3::Zero();         // the spiral's centre, or where it settles / presses
   Vector3 spiral_anchor_N_ = Vector3::Zero();  // the spiral's centre while settling
   std::deque<std::pair<double, Vector3>> track_;
