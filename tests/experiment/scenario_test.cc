@@ -201,7 +201,7 @@ const BadCase kBadCases[] = {
     {"section not an object", R"({"grasp": 5})", "/grasp", "expected an object"},
     {"negative seed", R"({"seed": -1})", "/seed", "integer in [0, 18446744073709551615]"},
     {"fractional seed", R"({"seed": 1.5})", "/seed", "integer"},
-    {"unknown task", R"({"task": "lego_block"})", "/task", "peg_hole, usb_port"},
+    {"unknown task", R"({"task": "whiteboard"})", "/task", "peg_hole, usb_port, lego_block"},
     {"bad scenario name", R"({"name": "my run!"})", "/name", "letters, digits"},
     {"no instances", R"({"instances": []})", "/instances", "non-empty array"},
     {"unknown catalog peg", R"({"instances": [{"catalog": "peg_nope"}]})", "/instances/0/catalog",

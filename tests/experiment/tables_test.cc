@@ -230,7 +230,7 @@ TEST(Tables, CrashedTrialsAreFailuresWithTheirReason) {
   AddTrials(&records, "peg_hole", "closed_loop", 4, {Failure::kCrash, Failure::kError, Failure::kCrash});
   const std::string csv = FormatTableCsv(records);
   EXPECT_NE(csv.find("\npeg_hole,closed_loop,3,4,0.750000,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find(",2,0,0\n"), std::string::npos) << csv;  // the crash column, then two more reasons
+  EXPECT_NE(csv.find(",2,0,0,0,0\n"), std::string::npos) << csv;  // the crash column, then four more reasons
   const std::string md = FormatTableMarkdown(records);
   EXPECT_NE(md.find("| 3/4 (75%) | 2 crash; 1 error |"), std::string::npos) << md;
 }
