@@ -45,6 +45,7 @@ add_library(kpam2_experiment STATIC
   experiment/draws.cc
   experiment/peg_hole_task.cc
   experiment/lego_task.cc
+  experiment/pick_task.cc
   experiment/runner.cc
   experiment/sweep.cc
   experiment/progress.cc
@@ -53,7 +54,7 @@ add_library(kpam2_experiment STATIC
   experiment/trial.cc
 )
 target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz kpam2_pose PRIVATE opencv_videoio)
+target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz kpam2_pose kpam2_planning PRIVATE opencv_videoio)
 
 # Rigid registration for the 6-DOF-pose baseline (Kabsch, mesh sampling, point-to-plane ICP).
 # Deliberately not on kpam2_core: Eigen and the header-only nanoflann only, so it builds in seconds.
@@ -62,9 +63,16 @@ add_library(kpam2_registration STATIC perception/registration.cc)
 target_include_directories(kpam2_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_registration PUBLIC Eigen3::Eigen PRIVATE nanoflann::nanoflann)
 
+# kPAM's pick planning (Sec. III-A, ref. [11]): the keypoint target of the held object and the
+# top-down grasp from a point cloud. Eigen only.
+add_library(kpam2_planning STATIC planning/kpam_target.cc planning/grasp_planner.cc)
+target_include_directories(kpam2_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_planning PUBLIC Eigen3::Eigen)
+
 # The 6-DOF-pose baseline's perception: the depth camera's noise model and point clouds, and the
 # template registered to them (renders the World, so it sits on kpam2_viz).
-add_library(kpam2_pose STATIC perception/depth_camera.cc perception/pose_estimator.cc)
+add_library(kpam2_pose STATIC perception/depth_camera.cc perception/pose_estimator.cc perception/wrist_camera.cc
+  perception/keypoint_detector.cc)
 target_include_directories(kpam2_pose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_pose PUBLIC kpam2_viz kpam2_objects kpam2_registration)
 

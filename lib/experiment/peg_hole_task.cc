@@ -136,6 +136,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   seed[3] = -1.6;
   seed[5] = 1.0;
   seed[0] = std::atan2(X_WK_start.translation().y(), X_WK_start.translation().x());
+  if (s.q_seed.size() == seed.size()) seed = s.q_seed;
   for (const std::string& finger : ArmFrames{}.finger_joints) {
     for (size_t j = 0; j < robot.links().size(); ++j) {
       const Link& l = robot.links()[j];

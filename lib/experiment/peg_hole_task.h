@@ -55,6 +55,7 @@ struct PegHoleTrialSetup {
   std::string fixture_keypoint = "hole_top";
   Scoring scoring = Scoring::kInsertion;
   double finger_opening_m = 0;                 // each finger's joint position (0: closed, inside the handle)
+  VectorX q_seed;                              // non-empty: the start is solved from here (the pick's end)
   Isometry3 X_GO = Isometry3::Identity();      // true grasp: the peg frame O in the tool frame G
   Isometry3 X_WH = Isometry3::Identity();      // true hole frame (= hole_top) in W
   Isometry3 X_GK_est = Isometry3::Identity();  // perceived peg_end in G (one noisy detection)

@@ -27,7 +27,7 @@ using internal::Unit;
 const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
-    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "lego", "kpam2"};
+    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "lego", "start", "kpam2"};
 const std::vector<std::string> kTasks = {"peg_hole", "usb_port", "lego_block"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
 const std::vector<std::string> kMethodsNotYet = {};
@@ -353,6 +353,25 @@ void ReadPerception(FieldReader& r, const Json& root, PerceptionSpec* p) {
   ReadNoise(r, j, "/perception", "fixture", &p->fixture);
 }
 
+void ReadViews(FieldReader& r, const Json& c, const std::string& ptr, std::vector<CameraView>* views) {
+  if (!c.contains("views")) return;
+  const Json& v = c.at("views");
+  if (!v.is_array() || v.empty() || v.size() > 8) {
+    r.Error(ptr + "/views", "expected an array of 1 to 8 views {azimuth_deg, elevation_deg}, got " + internal::Excerpt(v));
+    return;
+  }
+  views->clear();
+  for (size_t i = 0; i < v.size(); ++i) {
+    const std::string vp = Child(ptr + "/views", i);
+    CameraView view;
+    if (r.Object(v[i], vp, {"azimuth_deg", "elevation_deg"})) {
+      r.Number(v[i], vp, "azimuth_deg", Unit::kDeg, Bounds{-180, 180}, &view.azimuth_rad);
+      r.Number(v[i], vp, "elevation_deg", Unit::kDeg, Bounds{-89, 89}, &view.elevation_rad);
+    }
+    views->push_back(view);
+  }
+}
+
 void ReadPoseBaseline(FieldReader& r, const Json& root, Catalog& catalog, PoseBaselineSpec* p) {
   if (!root.contains("pose_6dof")) return;
   const Json& j = root.at("pose_6dof");
@@ -377,23 +396,7 @@ void ReadPoseBaseline(FieldReader& r, const Json& root, Catalog& catalog, PoseBa
       r.Integer(c, ptr, "height_px", 64, 4096, &p->height_px);
       r.Number(c, ptr, "fov_y_deg", Unit::kDeg, Bounds{10, 120}, &p->fov_y_rad);
       r.Number(c, ptr, "distance_mm", Unit::kMm, Bounds{100, 2000}, &p->distance_m);
-      if (c.contains("views")) {
-        const Json& v = c.at("views");
-        if (!v.is_array() || v.empty() || v.size() > 8) {
-          r.Error(ptr + "/views", "expected an array of 1 to 8 views {azimuth_deg, elevation_deg}, got " + internal::Excerpt(v));
-        } else {
-          p->views.clear();
-          for (size_t i = 0; i < v.size(); ++i) {
-            const std::string vp = Child(ptr + "/views", i);
-            CameraView view;
-            if (r.Object(v[i], vp, {"azimuth_deg", "elevation_deg"})) {
-              r.Number(v[i], vp, "azimuth_deg", Unit::kDeg, Bounds{-180, 180}, &view.azimuth_rad);
-              r.Number(v[i], vp, "elevation_deg", Unit::kDeg, Bounds{-89, 89}, &view.elevation_rad);
-            }
-            p->views.push_back(view);
-          }
-        }
-      }
+      ReadViews(r, c, ptr, &p->views);
     }
   }
   if (j.contains("depth_noise")) {
@@ -422,6 +425,45 @@ void ReadHole(FieldReader& r, const Json& root, objects::HoleParams* h) {
   r.Number(j, "/hole", "chamfer_mm", Unit::kMm, kHoleChamferMm, &h->chamfer_m);
   r.Number(j, "/hole", "wall_mm", Unit::kMm, kHoleWallMm, &h->wall_m);
   r.Number(j, "/hole", "base_mm", Unit::kMm, kHoleBaseMm, &h->base_m);
+}
+
+void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
+  if (!root.contains("start")) return;
+  const Json& j = root.at("start");
+  if (!r.Object(j, "/start", {"mode", "region", "detector", "oracle_noise", "camera"})) return;
+  r.String(j, "/start", "mode", true, &st->mode);
+  if (st->mode != "grasped" && st->mode != "on_table") {
+    r.Error("/start/mode", "expected \"grasped\" or \"on_table\", got \"" + st->mode + "\"");
+  }
+  if (j.contains("region")) {
+    const Json& g = j.at("region");
+    if (r.Object(g, "/start/region", {"x_mm", "y_mm", "yaw_deg"})) {
+      r.RangeField(g, "/start/region", "x_mm", Unit::kMm, kPlacementMm, &st->x_m);
+      r.RangeField(g, "/start/region", "y_mm", Unit::kMm, kPlacementMm, &st->y_m);
+      r.RangeField(g, "/start/region", "yaw_deg", Unit::kDeg, kYawDeg, &st->yaw_rad);
+    }
+  }
+  r.String(j, "/start", "detector", true, &st->detector);
+  if (st->detector != "oracle" && st->detector != "geometric") {
+    r.Error("/start/detector", "expected \"oracle\" or \"geometric\", got \"" + st->detector + "\"");
+  }
+  if (j.contains("oracle_noise")) {
+    const Json& n = j.at("oracle_noise");
+    const std::string ptr = "/start/oracle_noise";
+    if (r.Object(n, ptr, {"position_sigma_mm", "orientation_sigma_deg", "outlier_probability", "outlier_mm"})) {
+      r.Number(n, ptr, "position_sigma_mm", Unit::kMm, kPositionSigmaMm, &st->oracle_position_sigma_m);
+      r.Number(n, ptr, "orientation_sigma_deg", Unit::kDeg, kOrientationSigmaDeg, &st->oracle_orientation_sigma_rad);
+      r.Number(n, ptr, "outlier_probability", Unit::kSi, Bounds{0, 1}, &st->oracle_outlier_probability);
+      r.Number(n, ptr, "outlier_mm", Unit::kMm, Bounds{0, 200}, &st->oracle_outlier_m);
+    }
+  }
+  if (j.contains("camera")) {
+    const Json& c = j.at("camera");
+    if (r.Object(c, "/start/camera", {"distance_mm", "views"})) {
+      r.Number(c, "/start/camera", "distance_mm", Unit::kMm, Bounds{100, 2000}, &st->view_distance_m);
+      ReadViews(r, c, "/start/camera", &st->views);
+    }
+  }
 }
 
 void ReadLego(FieldReader& r, const Json& root, objects::LegoFitParams* l) {
@@ -552,6 +594,7 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   const size_t errors_before_hole = errors.size();
   ReadHole(r, root, &s.hole);
   bool hole_clean = errors.size() == errors_before_hole;
+  ReadStart(r, root, &s.start);
   const size_t errors_before_lego = errors.size();
   ReadLego(r, root, &s.lego);
   const bool lego_clean = errors.size() == errors_before_lego;

@@ -78,6 +78,26 @@ struct PoseBaselineSpec {
   DepthNoiseParams noise;
 };
 
+// How a trial starts (issue: the paper's full pipeline, Fig. 5): "grasped" — the object already
+// in the hand with a sampled grasp perturbation and a noisy keypoint detection — or "on_table":
+// the object stands on the table at a pose drawn from `region` (on its tip for pegs and USB
+// drives, studs up for bricks), the wrist camera looks from `views`, a detector finds the held
+// keypoint, and the pick (experiment/pick_task.h) grasps it and brings it to the closed-loop start.
+struct StartSpec {
+  std::string mode = "grasped";   // or "on_table"
+  Range x_m{0.45, 0.45};
+  Range y_m{-0.25, -0.25};
+  Range yaw_rad{-M_PI, M_PI};
+  std::string detector = "oracle";  // or "geometric" (pegs standing on their tip)
+  double oracle_position_sigma_m = 0.001;
+  double oracle_orientation_sigma_rad = 1.0 * M_PI / 180;
+  double oracle_outlier_probability = 0;
+  double oracle_outlier_m = 0.01;
+  double view_distance_m = 0.30;
+  std::vector<CameraView> views{CameraView{20.0 * M_PI / 180, 45.0 * M_PI / 180},
+                                CameraView{-110.0 * M_PI / 180, 45.0 * M_PI / 180}};
+};
+
 // Methods: "closed_loop", "open_loop", "pose_6dof", each with its trial count.
 struct MethodSpec {
   std::string name;
@@ -96,6 +116,7 @@ struct Scenario {
   Placement placement;
   PerceptionSpec perception;
   PoseBaselineSpec pose_6dof;
+  StartSpec start;
   objects::HoleParams hole;
   objects::LegoFitParams lego;          // task lego_block: the fit of the bricks on the studs
   std::vector<MethodSpec> methods;

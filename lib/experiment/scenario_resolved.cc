@@ -96,6 +96,27 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   j["hole"]["chamfer_mm"] = FromSi(s.hole.chamfer_m, Unit::kMm);
   j["hole"]["wall_mm"] = FromSi(s.hole.wall_m, Unit::kMm);
   j["hole"]["base_mm"] = FromSi(s.hole.base_m, Unit::kMm);
+  if (s.start.mode != "grasped") {  // (only then: the other scenarios' resolved files, and hashes, stay as they were)
+    const StartSpec& st = s.start;
+    OJson& q = j["start"];
+    q["mode"] = st.mode;
+    q["region"]["x_mm"] = RangeJson(st.x_m, Unit::kMm);
+    q["region"]["y_mm"] = RangeJson(st.y_m, Unit::kMm);
+    q["region"]["yaw_deg"] = RangeJson(st.yaw_rad, Unit::kDeg);
+    q["detector"] = st.detector;
+    q["oracle_noise"]["position_sigma_mm"] = FromSi(st.oracle_position_sigma_m, Unit::kMm);
+    q["oracle_noise"]["orientation_sigma_deg"] = FromSi(st.oracle_orientation_sigma_rad, Unit::kDeg);
+    q["oracle_noise"]["outlier_probability"] = st.oracle_outlier_probability;
+    q["oracle_noise"]["outlier_mm"] = FromSi(st.oracle_outlier_m, Unit::kMm);
+    q["camera"]["distance_mm"] = FromSi(st.view_distance_m, Unit::kMm);
+    q["camera"]["views"] = OJson::array();
+    for (const CameraView& v : st.views) {
+      OJson view;
+      view["azimuth_deg"] = FromSi(v.azimuth_rad, Unit::kDeg);
+      view["elevation_deg"] = FromSi(v.elevation_rad, Unit::kDeg);
+      q["camera"]["views"].push_back(view);
+    }
+  }
   if (s.task == "lego_block") {  // (only there: the other tasks' resolved files, and hashes, stay as they were)
     j["lego"]["clearance_mm"] = FromSi(s.lego.clearance_m, Unit::kMm);
     j["lego"]["stud_lead_in_mm"] = FromSi(s.lego.stud_lead_in_m, Unit::kMm);

@@ -34,7 +34,8 @@ constexpr Failure kReasons[] = {Failure::kJam,         Failure::kNoOverlap, Fail
                                 Failure::kForceLimit,  Failure::kTimeout,   Failure::kJointLimit,
                                 Failure::kSimDiverged, Failure::kError,     Failure::kCrash,
                                 Failure::kRegistrationFailed, Failure::kWrongWayRound,
-                                Failure::kOffByStud, Failure::kNotSeated};
+                                Failure::kOffByStud, Failure::kNotSeated, Failure::kGraspFailed,
+                                Failure::kObjectDropped, Failure::kIkFailed, Failure::kCollisionInTransit};
 
 // Canonical position: known ids by their table index, unknown ids after them (then by name).
 template <size_t N>

@@ -13,6 +13,7 @@
 #include "agent/lego_agent.h"
 #include "agent/open_loop_agent.h"
 #include "common/error.h"
+#include "experiment/pick_task.h"
 #include "experiment/trial_log.h"
 #include "objects/lego.h"
 #include "objects/peg_params_json.h"
@@ -123,6 +124,47 @@ class FaultInjectingAgent : public Agent {
 
 }  // namespace
 
+// The pick of a trial that starts on the table: the object's pose drawn from the start region on
+// its own stream of the trial seed (the grasped-start draws stay as they were), its keypoint
+// detected by the scenario's detector.
+PickOutcome RunPick(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const PegHoleTrialSetup& setup,
+                    const TrialDraws& d) {
+  std::mt19937_64 rng(TrialSeed(d.seed, 2));
+  std::uniform_real_distribution<double> u(0, 1);
+  const auto draw = [&](const Range& r) { return r.lo + (r.hi - r.lo) * u(rng); };
+  const double x = draw(s.start.x_m), y = draw(s.start.y_m), yaw = draw(s.start.yaw_rad);
+  PickSetup p;
+  p.object = &inst.peg;
+  p.fixture = &inst.hole;
+  p.held_keypoint = setup.held_keypoint;
+  // Standing on its held keypoint's face (a peg's tip, a brick's bottom), 1 mm up; it settles.
+  p.X_WO_table.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
+                          Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  p.X_WO_table.translation() = Vector3(x, y, 0.001);
+  p.X_WH = setup.X_WH;
+  p.X_WH_est = setup.X_WH_est;
+  p.approach_height_m = setup.approach_height_m;
+  p.look_at_W = Vector3(0.5 * (s.start.x_m.lo + s.start.x_m.hi), 0.5 * (s.start.y_m.lo + s.start.y_m.hi), 0.03);
+  p.views = s.start.views;
+  p.view_distance_m = s.start.view_distance_m;
+  p.camera.noise = s.pose_6dof.noise;
+  p.sim = s.sim;
+  p.seed = TrialSeed(d.seed, 3);
+  std::unique_ptr<KeypointDetector> detector;
+  if (s.start.detector == "geometric") {
+    detector = std::make_unique<GeometricPegDetector>();
+  } else {
+    OracleNoise n;
+    n.position_sigma_m = s.start.oracle_position_sigma_m;
+    n.orientation_sigma_rad = s.start.oracle_orientation_sigma_rad;
+    n.outlier_probability = s.start.oracle_outlier_probability;
+    n.outlier_m = s.start.oracle_outlier_m;
+    detector = std::make_unique<OracleKeypointDetector>(n);
+  }
+  p.detector = detector.get();
+  return RunPickAndPlace(robot, p);
+}
+
 // The part of a trial's record that comes from its draws alone (before it runs).
 TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::string& method, const TrialDraws& d) {
   TrialRecord r;
@@ -163,7 +205,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   }
   const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
   setup.X_GO = X_OG.inverse();
-  const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at(setup.held_keypoint);
+  Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at(setup.held_keypoint);
   setup.X_GK_est = X_GK_true * d.peg_error;
   // The fixture's body frame is its keypoint's frame, at the fixture's top above the table.
   const auto top = inst.hole.parameters.find("top_z_m");
@@ -173,6 +215,32 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
                                 top != inst.hole.parameters.end() ? top->second : s.hole.depth_m + s.hole.base_m);
   setup.X_WH = X_WHo * inst.hole.keypoints.at(setup.fixture_keypoint);
   setup.X_WH_est = setup.X_WH * d.hole_error;
+  if (s.start.mode == "on_table") {
+    // The full pipeline: from the table through detection, grasp and the kPAM target to the
+    // closed-loop start; the achieved grasp and the detection-based X_GK replace the drawn ones.
+    try {
+      const PickOutcome pick = RunPick(s, inst, robot, setup, d);
+      r.peg_keypoint_error_m = (pick.X_WK_true.inverse() * pick.X_WK_detected).translation().norm();
+      r.peg_keypoint_error_rad = Angle(pick.X_WK_true.inverse() * pick.X_WK_detected);
+      r.sim_time_s = pick.sim_time_s;
+      if (!pick.ok) {
+        r.success = false;
+        r.failure = pick.failure;
+        r.failure_detail = pick.detail;
+        return r;
+      }
+      setup.X_GO = pick.X_GO;
+      X_GK_true = setup.X_GO * inst.peg.keypoints.at(setup.held_keypoint);
+      setup.X_GK_est = pick.X_GK_est;
+      setup.q_seed = pick.q_end;
+      setup.finger_opening_m = pick.finger_q;
+    } catch (const std::exception& e) {
+      r.success = false;
+      r.failure = Failure::kError;
+      r.failure_detail = std::string("pick: ") + e.what();
+      return r;
+    }
+  }
   setup.approach_height_m = s.approach_height_m;
   setup.time_limit_s = s.time_limit_s;
   setup.success_depth_m = s.success_depth_m;
@@ -214,7 +282,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
     r.peak_force_N = out.peak_force_N;
     r.peak_penetration_m = out.peak_penetration_m;
     r.penetration_flag = out.peak_penetration_m > 0.5 * (IsLego(s) ? s.lego.clearance_m : s.hole.clearance_m);
-    r.sim_time_s = out.sim_time_s;
+    r.sim_time_s += out.sim_time_s;  // after the pick's, if any
     if (out.estimate) {
       r.registration_fitness = out.estimate->fitness;
       r.registration_rmse_m = out.estimate->rmse_m;

@@ -38,6 +38,10 @@ constexpr FailureName kFailureNames[] = {
     {Failure::kWrongWayRound, "wrong_way_round"},
     {Failure::kOffByStud, "off_by_stud"},
     {Failure::kNotSeated, "not_seated"},
+    {Failure::kGraspFailed, "grasp_failed"},
+    {Failure::kObjectDropped, "object_dropped"},
+    {Failure::kIkFailed, "ik_failed"},
+    {Failure::kCollisionInTransit, "collision_in_transit"},
 };
 
 // Appends "key": value pairs in call order; one line, no spaces.

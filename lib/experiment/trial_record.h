@@ -28,6 +28,10 @@ enum class Failure {
   kWrongWayRound,         // a keyed fixture (USB port): the plug ended turned by more than 90° about its axis
   kOffByStud,             // LEGO: the brick seated on the baseplate, but a whole number of studs off the target
   kNotSeated,             // LEGO: the brick ended on the stud tops (never engaged)
+  kGraspFailed,           // pick (start on_table): no detection or grasp plan, or the fingers closed on nothing
+  kObjectDropped,         // pick: the object did not come up with the gripper
+  kIkFailed,              // pick: no arm configuration (or no feasible kPAM target) for a step of the pick
+  kCollisionInTransit,    // pick: the planned path from the table to the closed-loop start collides
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument

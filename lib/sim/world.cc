@@ -490,6 +490,32 @@ Vector6 World::tool_contact_wrench_W() const { return impl_->contact_W; }
 int World::sensor_link() const { return impl_->sensor_link; }
 double World::last_max_penetration_m() const { return impl_->max_penetration; }
 
+std::vector<Contact> World::RobotCollisions(const VectorX& q, double clearance_m, const std::vector<std::string>& ignore) {
+  Impl& s = *impl_;
+  const VectorX q0 = s.Q(), v0 = s.V();
+  s.SetState(q, VectorX::Zero(q.size()));
+  btDispatcher& dispatcher = *s.world->getDispatcher();
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) dispatcher.getManifoldByIndexInternal(m)->clearManifold();
+  s.world->performDiscreteCollisionDetection();
+  std::vector<Contact> out;
+  for (const Contact& c : Contacts()) {
+    const bool a_robot = s.robot.HasLink(c.body_a), b_robot = s.robot.HasLink(c.body_b);
+    if (a_robot == b_robot || c.distance_m >= clearance_m) continue;
+    Contact r = c;
+    if (b_robot) std::swap(r.body_a, r.body_b);
+    // Links that no joint moves (the base on its table) touch what they stand on by design.
+    bool moves = false;
+    for (int l = s.robot.LinkIndex(r.body_a); l >= 0 && !moves; l = s.robot.links()[l].parent)
+      moves = s.robot.links()[l].q_index >= 0;
+    if (!moves) continue;
+    if (std::find(ignore.begin(), ignore.end(), r.body_b) != ignore.end()) continue;
+    out.push_back(r);
+  }
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) dispatcher.getManifoldByIndexInternal(m)->clearManifold();
+  s.SetState(q0, v0);
+  return out;
+}
+
 std::vector<Contact> World::Contacts() const {
   const Impl& s = *impl_;
   auto name_of = [&](const btCollisionObject* o) -> std::string {

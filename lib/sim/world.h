@@ -121,6 +121,13 @@ class World {
 
   // Contacts of the last step (robot–body and body–body).
   std::vector<Contact> Contacts() const;
+  // A collision query for planning: the robot put at `q` (at rest), Bullet's narrow phase run, and
+  // every robot–body contact closer than `clearance_m` returned (body_a the robot link; links no
+  // joint moves, like the base on the table, are left out); the
+  // robot then goes back to its state. Bodies in `ignore` (names) are skipped. Not for use in the
+  // middle of a control loop (it resets the sensor's finite differences).
+  std::vector<Contact> RobotCollisions(const VectorX& q, double clearance_m,
+                                       const std::vector<std::string>& ignore = {});
   // Deepest interpenetration (m, ≥ 0) seen in the last step.
   double last_max_penetration_m() const;
 

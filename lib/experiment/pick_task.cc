@@ -1,0 +1,285 @@
+#include "experiment/pick_task.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "common/error.h"
+#include "planning/kpam_target.h"
+#include "render/renderer.h"
+#include "robot/kinematics.h"
+
+namespace kpam2::experiment {
+namespace {
+
+constexpr double kTableThickness = 0.04;
+constexpr double kSettle_s = 0.4;           // the object settles on the table
+constexpr double kPreGraspHeightM = 0.06;   // above the grasp, fingers open
+constexpr double kLiftM = 0.05;
+constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
+constexpr double kTransitClearanceM = 0.002;
+constexpr int kPathSamples = 24;            // collision checks per path segment
+constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
+
+sim::BodySpec Body(const objects::ObjectInstance& o, const Isometry3& X_WO) {
+  sim::BodySpec b;
+  b.name = o.name;
+  b.collision = o.collision;
+  for (auto& g : b.collision) g.rgba = o.rgba;
+  if (!o.render_mesh_path.empty()) {
+    Geometry vis;
+    vis.shape = Geometry::Shape::kMesh;
+    vis.mesh_path = o.render_mesh_path;
+    vis.rgba = o.rgba;
+    b.visual = {vis};
+  }
+  b.inertia = o.inertia;
+  b.X_WO = X_WO;
+  b.friction = 0.3;
+  return b;
+}
+
+std::vector<int> FingerQ(const RobotModel& robot) {
+  std::vector<int> out;
+  for (const std::string& f : ArmFrames{}.finger_joints)
+    for (const Link& l : robot.links())
+      if (l.joint_name == f && l.q_index >= 0) out.push_back(l.q_index);
+  return out;
+}
+
+VectorX WithFingers(VectorX q, const std::vector<int>& fingers, double opening) {
+  for (int i : fingers) q[i] = opening;
+  return q;
+}
+
+// Plays a joint-space straight line from q0 to q1 (smoothstep timing) in position mode, then holds.
+void MoveJoints(sim::World& w, const VectorX& q0, const VectorX& q1, double duration_s, double hold_s) {
+  const double dt = w.params().time_step_s;
+  for (double t = 0; t < duration_s + hold_s; t += dt) {
+    const double s = std::min(1.0, t / duration_s), e = s * s * (3 - 2 * s);
+    w.SetJointCommand(q0 + e * (q1 - q0));
+    w.Step();
+  }
+}
+
+// The first robot–world contact along the joint-space segment, or empty.
+std::string SegmentCollision(sim::World& w, const VectorX& q0, const VectorX& q1, const std::vector<std::string>& ignore) {
+  for (int i = 0; i <= kPathSamples; ++i) {
+    const VectorX q = q0 + (double(i) / kPathSamples) * (q1 - q0);
+    const auto hits = w.RobotCollisions(q, kTransitClearanceM, ignore);
+    if (!hits.empty()) return hits.front().body_a + " against " + hits.front().body_b;
+  }
+  return "";
+}
+
+}  // namespace
+
+PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
+  KPAM2_DEMAND(s.object && s.fixture && s.detector, "pick setup without objects or detector");
+  PickOutcome out;
+  sim::World w(robot, Isometry3::Identity(), s.sim);
+  {
+    sim::BodySpec table;
+    table.name = "table";
+    Geometry top;
+    top.size = Vector3(1.4, 1.6, kTableThickness);
+    top.X_LG.translation() = Vector3(0.4, 0, -kTableThickness / 2);
+    top.rgba = Eigen::Vector4d(0.66, 0.53, 0.40, 1);
+    table.collision = {top};
+    table.friction = 0.5;
+    w.AddBody(table);
+  }
+  w.AddBody(Body(*s.fixture, s.X_WH));
+  const int object = w.AddBody(Body(*s.object, s.X_WO_table));
+  const int tool = robot.LinkIndex(ArmFrames{}.tool_link);
+  const std::vector<int> fingers = FingerQ(robot);
+  const int n = robot.num_positions();
+  std::mt19937_64 rng(s.seed);
+  auto ik = [&](const Isometry3& X_WG, const VectorX& seed, const RobotModel& m) {
+    return SolveInverseKinematics(m, Isometry3::Identity(), tool, Isometry3::Identity(), X_WG, seed, 1500);
+  };
+  auto fk_tool = [&](const VectorX& q) { return CalcLinkPoses(w.robot(), Isometry3::Identity(), q)[tool]; };
+
+  // Home: the gripper above the pick region, pointing down; the object settles meanwhile.
+  VectorX seed = VectorX::Zero(n);
+  seed[1] = 0.5;
+  seed[3] = -1.6;
+  seed[5] = 1.0;
+  seed[0] = std::atan2(s.look_at_W.y(), s.look_at_W.x());
+  Isometry3 X_WG_home = Isometry3::Identity();
+  X_WG_home.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  X_WG_home.translation() = s.look_at_W + Vector3(0, 0, 0.30);
+  const IkResult home = ik(X_WG_home, seed, robot);
+  if (!home.converged) {
+    out.failure = Failure::kIkFailed;
+    out.detail = "no home configuration above the pick region";
+    return out;
+  }
+  w.SetRobotState(home.q, VectorX::Zero(n));
+  w.SetJointModes(std::vector<JointMode>(n, JointMode::kPosition));
+  w.SetJointCommand(home.q);
+  const double t0 = w.time_s();
+  try {
+    for (double t = 0; t < kSettle_s; t += s.sim.time_step_s) w.Step();
+
+    // Look: the camera on the gripper at each view around the region's centre. The arm is put at
+    // each (collision-free) view configuration for the picture and back home; nothing touches.
+    std::vector<Vector3> cloud;
+    int views_taken = 0;
+    for (const CameraView& v : s.views) {
+      const Vector3 dir(std::cos(v.elevation_rad) * std::cos(v.azimuth_rad),
+                        std::cos(v.elevation_rad) * std::sin(v.azimuth_rad), std::sin(v.elevation_rad));
+      const Isometry3 X_WC_want = render::LookAt(s.look_at_W + s.view_distance_m * dir, s.look_at_W, Vector3::UnitZ());
+      const IkResult r = ik(X_WC_want * s.camera.X_GC.inverse(), home.q, robot);
+      if (!r.converged || !w.RobotCollisions(r.q, 0.0).empty()) continue;
+      w.SetRobotState(r.q, VectorX::Zero(n));
+      const std::vector<Vector3> seen = CaptureBodyCloud(w, object, {fk_tool(r.q) * s.camera.X_GC}, s.camera, rng);
+      cloud.insert(cloud.end(), seen.begin(), seen.end());
+      ++views_taken;
+    }
+    w.SetRobotState(home.q, VectorX::Zero(n));
+    out.cloud_points = static_cast<int>(cloud.size());
+    DetectionInput din;
+    din.cloud_W = cloud;
+    din.X_WK_true = w.BodyPose(object) * s.object->keypoints.at(s.held_keypoint);
+    out.X_WK_true = din.X_WK_true;
+    const KeypointDetection det = s.detector->Detect(din, rng);
+    if (!det.ok) {
+      out.failure = Failure::kGraspFailed;
+      out.detail = "no keypoint detection: " + det.detail + " (" + std::to_string(views_taken) + " of " +
+                   std::to_string(s.views.size()) + " views reachable)";
+      return out;
+    }
+    out.X_WK_detected = det.X_WK;
+
+    // Grasp: planned on the cloud, the approach checked for collisions with the fingers open.
+    planning::GraspPlan plan = planning::PlanTopGrasp(cloud, 0.0, s.gripper);
+    VectorX q_pre, q_grasp;
+    double opening = 0;
+    std::string why = plan.detail;
+    for (int attempt = 0; attempt < 2 && plan.ok; ++attempt) {
+      opening = std::min(0.5 * plan.opening_m, 0.5 * s.gripper.max_opening_m);
+      Isometry3 X_pre = plan.X_WG;
+      X_pre.translation().z() += kPreGraspHeightM;
+      const IkResult a = ik(X_pre, home.q, robot);
+      const IkResult b = ik(plan.X_WG, a.q, robot);
+      if (a.converged && b.converged) {
+        q_pre = WithFingers(a.q, fingers, opening);
+        q_grasp = WithFingers(b.q, fingers, opening);
+        const std::string hit = SegmentCollision(w, q_pre, q_grasp, {});
+        if (hit.empty()) break;
+        why = "the approach collides: " + hit;
+      } else {
+        why = "no arm configuration for the grasp";
+      }
+      q_grasp.resize(0);
+      if (attempt == 0) plan = planning::PlanTopGraspAcross(cloud, 0.0, plan.X_WG.linear().col(1), s.gripper);
+    }
+    if (q_grasp.size() == 0) {
+      out.failure = Failure::kGraspFailed;
+      out.detail = why.empty() ? plan.detail : why;
+      return out;
+    }
+    MoveJoints(w, home.q, q_pre, 1.0, 0.1);
+    MoveJoints(w, q_pre, q_grasp, 0.8, 0.2);
+    const VectorX q_closed = WithFingers(q_grasp, fingers, 0.0);
+    MoveJoints(w, q_grasp, q_closed, 1.2, 0.3);  // ~15 mm/s per finger: a tall object is not knocked over
+    // Held? Both fingers stopped short of closing, on the object.
+    const VectorX q_now = w.q();
+    bool left = false, right = false;
+    for (const sim::Contact& c : w.Contacts()) {
+      const bool obj = c.body_a == s.object->name || c.body_b == s.object->name;
+      if (!obj) continue;
+      left |= c.body_a == "gripper_left_finger" || c.body_b == "gripper_left_finger";
+      right |= c.body_a == "gripper_right_finger" || c.body_b == "gripper_right_finger";
+    }
+    out.finger_q = 0;
+    for (int i : fingers) out.finger_q += 0.5 * q_now[i];
+    if (out.finger_q < kMinFingerQ || !left || !right) {
+      out.failure = Failure::kGraspFailed;
+      out.detail = out.finger_q < kMinFingerQ ? "the fingers closed on nothing" : "only one finger touches the object";
+      return out;
+    }
+    // X_GK from the detection and the gripper pose from kinematics (Sec. III-A): detection error
+    // and whatever the closing fingers did to the object both end up in it.
+    const Isometry3 X_WG_grasp = fk_tool(q_now);
+    out.X_GK_est = X_WG_grasp.inverse() * det.X_WK;
+    // Lift on friction alone; then the tight grasp holds it where it came up.
+    VectorX q_hold = q_now;
+    Isometry3 X_lift = X_WG_grasp;
+    X_lift.translation().z() += kLiftM;
+    const IkResult lift = ik(X_lift, q_now, robot);
+    if (!lift.converged) {
+      out.failure = Failure::kIkFailed;
+      out.detail = "no configuration to lift";
+      return out;
+    }
+    const double z_before = w.BodyPose(object).translation().z();
+    const VectorX q_lift = WithFingers(lift.q, fingers, 0.0);
+    MoveJoints(w, q_hold, q_lift, 0.8, 0.2);
+    const Isometry3 X_WG_lifted = fk_tool(w.q());
+    if (w.BodyPose(object).translation().z() - z_before < 0.7 * kLiftM) {
+      out.failure = Failure::kObjectDropped;
+      out.detail = "the object did not come up with the gripper";
+      return out;
+    }
+    out.X_GO = X_WG_lifted.inverse() * w.BodyPose(object);
+    w.AttachBody(object, ArmFrames{}.tool_link, out.X_GO);
+
+    // The kPAM target: the perceived keypoint onto the closed-loop start above the perceived
+    // fixture, its z against the fixture's and its x along it.
+    const Isometry3 X_WK_now = X_WG_lifted * out.X_GK_est;
+    planning::KpamTargetProblem prob;
+    prob.X_WK = {X_WK_now};
+    planning::KeypointPointTerm pt;
+    pt.target_W = s.X_WH_est * Vector3(0, 0, s.approach_height_m);
+    prob.points = {pt};
+    planning::KeypointAxisTerm az;
+    az.axis_K = Vector3::UnitZ();
+    az.target_W = -s.X_WH_est.linear().col(2);
+    planning::KeypointAxisTerm ax;
+    ax.axis_K = Vector3::UnitX();
+    ax.target_W = s.X_WH_est.linear().col(0);
+    prob.axes = {az, ax};
+    const planning::KpamTargetResult target = planning::SolveKpamTarget(prob);
+    if (!target.feasible) {
+      out.failure = Failure::kIkFailed;
+      out.detail = "kPAM target infeasible: " + target.detail;
+      return out;
+    }
+    const Isometry3 X_WG_target = target.T * X_WG_lifted;
+    Isometry3 X_WG_above = X_WG_target;
+    X_WG_above.translation().z() += kAboveTargetM;
+    const RobotModel& held = w.robot();
+    const VectorX q_lifted = w.q();
+    const IkResult above = ik(X_WG_above, q_lifted, held);
+    const IkResult final_q = ik(X_WG_target, above.q, held);
+    if (!above.converged || !final_q.converged) {
+      out.failure = Failure::kIkFailed;
+      out.detail = "no arm configuration for the kPAM target";
+      return out;
+    }
+    const VectorX q_above = WithFingers(above.q, fingers, out.finger_q);
+    const VectorX q_target = WithFingers(final_q.q, fingers, out.finger_q);
+    for (const auto& [a, b] : {std::pair{q_lifted, q_above}, std::pair{q_above, q_target}}) {
+      const std::string hit = SegmentCollision(w, a, b, {});
+      if (!hit.empty()) {
+        out.failure = Failure::kCollisionInTransit;
+        out.detail = hit;
+        return out;
+      }
+    }
+    MoveJoints(w, q_lifted, q_above, 1.5, 0.1);
+    MoveJoints(w, q_above, q_target, 1.0, 0.3);
+    out.q_end = w.q();
+  } catch (const sim::SimulationDiverged& e) {
+    out.failure = Failure::kSimDiverged;
+    out.detail = e.what();
+    return out;
+  }
+  out.sim_time_s = w.time_s() - t0;
+  out.ok = true;
+  return out;
+}
+
+}  // namespace kpam2::experiment

@@ -1,0 +1,114 @@
+#include "planning/grasp_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+
+namespace kpam2::planning {
+namespace {
+
+constexpr size_t kMinPoints = 30;
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = static_cast<size_t>(std::clamp(q, 0.0, 1.0) * (v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+// The points of the band the fingers would hold, and the fingertip height.
+std::vector<Vector3> Band(const std::vector<Vector3>& cloud, double table_z, const GripperGeometry& g, double* z_tip,
+                          double* z_top) {
+  std::vector<double> z;
+  for (const Vector3& p : cloud) z.push_back(p.z());
+  *z_top = Percentile(z, 0.995);
+  *z_tip = std::max(*z_top - g.max_depth_m, table_z + g.tip_clearance_m);
+  std::vector<Vector3> band;
+  for (const Vector3& p : cloud)
+    if (p.z() >= *z_tip) band.push_back(p);
+  return band;
+}
+
+GraspPlan Plan(const std::vector<Vector3>& band, double z_tip, const Vector3& closing, const GripperGeometry& g) {
+  GraspPlan plan;
+  const Vector3 x = Vector3(closing.x(), closing.y(), 0).normalized();
+  const Vector3 zg(0, 0, -1);
+  const Vector3 y = zg.cross(x);
+  std::vector<double> along_x, along_y;
+  for (const Vector3& p : band) {
+    along_x.push_back(p.dot(x));
+    along_y.push_back(p.dot(y));
+  }
+  const double x0 = Percentile(along_x, 0.005), x1 = Percentile(along_x, 0.995);
+  const double y0 = Percentile(along_y, 0.005), y1 = Percentile(along_y, 0.995);
+  plan.width_m = x1 - x0;
+  plan.opening_m = plan.width_m + 2 * g.open_margin_m;
+  if (plan.width_m < 0.001) {
+    plan.detail = "the top part is thinner than 1 mm across the fingers";
+    return plan;
+  }
+  if (plan.opening_m > g.max_opening_m) {
+    plan.detail = "the top part (" + std::to_string(plan.width_m * 1e3) + " mm) is wider than the gripper's stroke";
+    return plan;
+  }
+  plan.X_WG.linear().col(0) = x;
+  plan.X_WG.linear().col(1) = y;
+  plan.X_WG.linear().col(2) = zg;
+  const Vector3 c = 0.5 * (x0 + x1) * x + 0.5 * (y0 + y1) * y;
+  plan.X_WG.translation() = Vector3(c.x(), c.y(), z_tip + g.finger_beyond_tool_m);
+  plan.ok = true;
+  return plan;
+}
+
+}  // namespace
+
+GraspPlan PlanTopGrasp(const std::vector<Vector3>& cloud, double table_z, const GripperGeometry& g) {
+  GraspPlan fail;
+  if (cloud.size() < kMinPoints) {
+    fail.detail = "only " + std::to_string(cloud.size()) + " points of the object in view";
+    return fail;
+  }
+  double z_tip = 0, z_top = 0;
+  const std::vector<Vector3> band = Band(cloud, table_z, g, &z_tip, &z_top);
+  if (band.size() < kMinPoints) {
+    fail.detail = "too few points on the object's top part";
+    return fail;
+  }
+  // Close across the narrower side of the band's minimum-area bounding rectangle in xy (0.5°
+  // steps): for a box handle its sides, for a round one any direction.
+  double best_area = 1e18, best_th = 0, best_w = 0, best_l = 0;
+  for (int k = 0; k < 180; ++k) {
+    const double th = k * M_PI / 360;
+    const Eigen::Vector2d u(std::cos(th), std::sin(th)), v(-std::sin(th), std::cos(th));
+    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+    for (const Vector3& p : band) {
+      const Eigen::Vector2d q = p.head<2>();
+      u0 = std::min(u0, q.dot(u));
+      u1 = std::max(u1, q.dot(u));
+      v0 = std::min(v0, q.dot(v));
+      v1 = std::max(v1, q.dot(v));
+    }
+    if ((u1 - u0) * (v1 - v0) < best_area) {
+      best_area = (u1 - u0) * (v1 - v0);
+      best_th = th;
+      best_w = u1 - u0;
+      best_l = v1 - v0;
+    }
+  }
+  const double th = best_l < best_w ? best_th + M_PI / 2 : best_th;  // across the narrower side
+  return Plan(band, z_tip, Vector3(std::cos(th), std::sin(th), 0), g);
+}
+
+GraspPlan PlanTopGraspAcross(const std::vector<Vector3>& cloud, double table_z, const Vector3& closing,
+                             const GripperGeometry& g) {
+  double z_tip = 0, z_top = 0;
+  const std::vector<Vector3> band = Band(cloud, table_z, g, &z_tip, &z_top);
+  if (band.size() < kMinPoints) {
+    GraspPlan fail;
+    fail.detail = "too few points on the object's top part";
+    return fail;
+  }
+  return Plan(band, z_tip, closing, g);
+}
+
+}  // namespace kpam2::planning
