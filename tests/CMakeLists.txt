@@ -55,3 +55,8 @@ gtest_discover_tests(registration_test DISCOVERY_TIMEOUT 60)
 add_executable(pose_test perception/depth_camera_test.cc)
 target_link_libraries(pose_test PRIVATE kpam2_pose GTest::gtest_main)
 gtest_discover_tests(pose_test DISCOVERY_TIMEOUT 60)
+
+# kPAM pick planning (keypoint target, grasp planner): Eigen only.
+add_executable(planning_test planning/planning_test.cc)
+target_link_libraries(planning_test PRIVATE kpam2_planning GTest::gtest_main)
+gtest_discover_tests(planning_test DISCOVERY_TIMEOUT 60)

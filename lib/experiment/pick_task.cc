@@ -15,7 +15,7 @@ namespace {
 constexpr double kTableThickness = 0.04;
 constexpr double kSettle_s = 0.4;           // the object settles on the table
 constexpr double kPreGraspHeightM = 0.06;   // above the grasp, fingers open
-constexpr double kLiftM = 0.05;
+constexpr double kLiftM = 0.005;           // lifted on friction alone, then held rigidly (tight grasp)
 constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
 constexpr double kTransitClearanceM = 0.002;
 constexpr int kPathSamples = 24;            // collision checks per path segment
@@ -59,6 +59,25 @@ void MoveJoints(sim::World& w, const VectorX& q0, const VectorX& q1, double dura
     const double s = std::min(1.0, t / duration_s), e = s * s * (3 - 2 * s);
     w.SetJointCommand(q0 + e * (q1 - q0));
     w.Step();
+  }
+}
+
+// Closes the fingers as a gripper with force control does: each finger pushed with `force_N`,
+// damped, the arm held at q_arm; the contact decides where they stop. (Explicit damping: stable
+// for D · dt / m_finger < 2.)
+void CloseFingers(sim::World& w, const VectorX& q_arm, const std::vector<int>& fingers, double force_N, double duration_s) {
+  constexpr double kDamping = 60;  // N·s/m
+  std::vector<JointMode> modes(q_arm.size(), JointMode::kPosition);
+  for (int i : fingers) modes[i] = JointMode::kTorque;
+  w.SetJointModes(modes);
+  const double dt = w.params().time_step_s;
+  VectorX command = q_arm;
+  for (double t = 0; t < duration_s; t += dt) {
+    const VectorX v = w.v();
+    for (int i : fingers) command[i] = -force_N - kDamping * v[i];
+    w.SetJointCommand(command);
+    w.Step();
+
   }
 }
 
@@ -182,8 +201,9 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     }
     MoveJoints(w, home.q, q_pre, 1.0, 0.1);
     MoveJoints(w, q_pre, q_grasp, 0.8, 0.2);
-    const VectorX q_closed = WithFingers(q_grasp, fingers, 0.0);
-    MoveJoints(w, q_grasp, q_closed, 1.2, 0.3);  // ~15 mm/s per finger: a tall object is not knocked over
+    // Position-controlled to 1 mm outside the planned width, then force-controlled shut.
+    MoveJoints(w, q_grasp, WithFingers(q_grasp, fingers, 0.5 * plan.width_m + 0.001), 0.5, 0.1);
+    CloseFingers(w, q_grasp, fingers, s.grip_force_N, 0.4);
     // Held? Both fingers stopped short of closing, on the object.
     const VectorX q_now = w.q();
     bool left = false, right = false;
@@ -215,8 +235,18 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       return out;
     }
     const double z_before = w.BodyPose(object).translation().z();
-    const VectorX q_lift = WithFingers(lift.q, fingers, 0.0);
-    MoveJoints(w, q_hold, q_lift, 0.8, 0.2);
+    const VectorX q_lift = lift.q;
+    {
+      const double dt = s.sim.time_step_s;
+      for (double t = 0; t < 0.4; t += dt) {  // the short lift on friction, fingers still squeezing
+        const double e = std::min(1.0, t / 0.3);
+        VectorX c = q_hold + (e * e * (3 - 2 * e)) * (q_lift - q_hold);
+        const VectorX v = w.v();
+        for (int i : fingers) c[i] = -s.grip_force_N - 60 * v[i];
+        w.SetJointCommand(c);
+        w.Step();
+      }
+    }
     const Isometry3 X_WG_lifted = fk_tool(w.q());
     if (w.BodyPose(object).translation().z() - z_before < 0.7 * kLiftM) {
       out.failure = Failure::kObjectDropped;
@@ -225,6 +255,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     }
     out.X_GO = X_WG_lifted.inverse() * w.BodyPose(object);
     w.AttachBody(object, ArmFrames{}.tool_link, out.X_GO);
+    w.SetJointModes(std::vector<JointMode>(n, JointMode::kPosition));  // fingers hold where they closed
 
     // The kPAM target: the perceived keypoint onto the closed-loop start above the perceived
     // fixture, its z against the fixture's and its x along it.
@@ -248,20 +279,24 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       return out;
     }
     const Isometry3 X_WG_target = target.T * X_WG_lifted;
+    Isometry3 X_WG_up = X_WG_lifted;
+    X_WG_up.translation().z() = std::max(X_WG_lifted.translation().z(), X_WG_target.translation().z()) + kAboveTargetM;
     Isometry3 X_WG_above = X_WG_target;
     X_WG_above.translation().z() += kAboveTargetM;
     const RobotModel& held = w.robot();
     const VectorX q_lifted = w.q();
-    const IkResult above = ik(X_WG_above, q_lifted, held);
+    const IkResult up = ik(X_WG_up, q_lifted, held);
+    const IkResult above = ik(X_WG_above, up.q, held);
     const IkResult final_q = ik(X_WG_target, above.q, held);
-    if (!above.converged || !final_q.converged) {
+    if (!up.converged || !above.converged || !final_q.converged) {
       out.failure = Failure::kIkFailed;
       out.detail = "no arm configuration for the kPAM target";
       return out;
     }
+    const VectorX q_up = WithFingers(up.q, fingers, out.finger_q);
     const VectorX q_above = WithFingers(above.q, fingers, out.finger_q);
     const VectorX q_target = WithFingers(final_q.q, fingers, out.finger_q);
-    for (const auto& [a, b] : {std::pair{q_lifted, q_above}, std::pair{q_above, q_target}}) {
+    for (const auto& [a, b] : {std::pair{q_lifted, q_up}, std::pair{q_up, q_above}, std::pair{q_above, q_target}}) {
       const std::string hit = SegmentCollision(w, a, b, {});
       if (!hit.empty()) {
         out.failure = Failure::kCollisionInTransit;
@@ -269,7 +304,8 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
         return out;
       }
     }
-    MoveJoints(w, q_lifted, q_above, 1.5, 0.1);
+    MoveJoints(w, q_lifted, q_up, 0.8, 0.0);
+    MoveJoints(w, q_up, q_above, 1.5, 0.1);
     MoveJoints(w, q_above, q_target, 1.0, 0.3);
     out.q_end = w.q();
   } catch (const sim::SimulationDiverged& e) {

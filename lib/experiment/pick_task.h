@@ -37,6 +37,7 @@ struct PickSetup {
   WristCameraParams camera;
   const KeypointDetector* detector = nullptr;
   planning::GripperGeometry gripper;
+  double grip_force_N = 20;                      // each finger's closing force (a force-controlled gripper)
   sim::WorldParams sim;
   std::uint64_t seed = 0;                        // camera noise and the detector's draws
 };
