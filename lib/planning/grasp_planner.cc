@@ -74,27 +74,36 @@ GraspPlan PlanTopGrasp(const std::vector<Vector3>& cloud, double table_z, const 
     fail.detail = "too few points on the object's top part";
     return fail;
   }
-  // Close across the narrower side of the band's minimum-area bounding rectangle in xy (0.5°
-  // steps): for a box handle its sides, for a round one any direction.
-  double best_area = 1e18, best_th = 0, best_w = 0, best_l = 0;
-  for (int k = 0; k < 180; ++k) {
-    const double th = k * M_PI / 360;
+  // Close across the narrower side of the band's smallest bounding rectangle in xy, robustly (the
+  // 1–99 % extents, so that a few noisy points do not turn it): 1° steps, then 0.1° about the best.
+  // For a box handle that is its sides; for a round one any direction.
+  const auto extents = [&](double th, double* w, double* l) {
     const Eigen::Vector2d u(std::cos(th), std::sin(th)), v(-std::sin(th), std::cos(th));
-    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+    std::vector<double> a, b;
+    a.reserve(band.size());
+    b.reserve(band.size());
     for (const Vector3& p : band) {
-      const Eigen::Vector2d q = p.head<2>();
-      u0 = std::min(u0, q.dot(u));
-      u1 = std::max(u1, q.dot(u));
-      v0 = std::min(v0, q.dot(v));
-      v1 = std::max(v1, q.dot(v));
+      a.push_back(p.head<2>().dot(u));
+      b.push_back(p.head<2>().dot(v));
     }
-    if ((u1 - u0) * (v1 - v0) < best_area) {
-      best_area = (u1 - u0) * (v1 - v0);
+    *w = Percentile(a, 0.99) - Percentile(a, 0.01);
+    *l = Percentile(b, 0.99) - Percentile(b, 0.01);
+    return *w * *l;
+  };
+  double best_area = 1e18, best_th = 0, best_w = 0, best_l = 0;
+  const auto consider = [&](double th) {
+    double w = 0, l = 0;
+    const double area = extents(th, &w, &l);
+    if (area < best_area) {
+      best_area = area;
       best_th = th;
-      best_w = u1 - u0;
-      best_l = v1 - v0;
+      best_w = w;
+      best_l = l;
     }
-  }
+  };
+  for (int k = 0; k < 90; ++k) consider(k * M_PI / 180);
+  const double coarse = best_th;
+  for (int k = -10; k <= 10; ++k) consider(coarse + k * M_PI / 1800);
   const double th = best_l < best_w ? best_th + M_PI / 2 : best_th;  // across the narrower side
   return Plan(band, z_tip, Vector3(std::cos(th), std::sin(th), 0), g);
 }
