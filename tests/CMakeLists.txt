@@ -32,7 +32,7 @@ add_subdirectory(render)
 add_subdirectory(objects)
 add_subdirectory(experiment)
 
-add_executable(experiment_test experiment/peg_hole_task_test.cc experiment/usb_port_test.cc experiment/lego_block_test.cc
+add_executable(experiment_test experiment/peg_hole_task_test.cc experiment/usb_port_test.cc experiment/lego_block_test.cc experiment/pick_test.cc
   experiment/runner_test.cc)
 target_link_libraries(experiment_test PRIVATE kpam2_experiment opencv_videoio GTest::gtest_main)
 gtest_discover_tests(experiment_test DISCOVERY_TIMEOUT 60)

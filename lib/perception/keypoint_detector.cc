@@ -57,47 +57,85 @@ KeypointDetection GeometricPegDetector::Detect(const DetectionInput& in, std::mt
   const Eigen::SelfAdjointEigenSolver<Matrix3> eig(C);
   Vector3 a = eig.eigenvectors().col(2);  // the principal axis
   if (a.z() > 0) a = -a;                  // towards the table: the tip of a peg standing on it
-  std::vector<double> s;
-  for (const Vector3& p : c) s.push_back((p - mean).dot(a));
-  const double s_tip = Percentile(s, 0.998);
-  // The tip section: the points near the lower extreme, in the plane across the axis.
-  const Vector3 e1 = eig.eigenvectors().col(0), e2 = a.cross(e1).normalized();
-  std::vector<Eigen::Vector2d> q;
-  for (size_t i = 0; i < c.size(); ++i)
-    if (s[i] >= s_tip - p_.tip_slab_m) q.emplace_back((c[i] - mean).dot(e1), (c[i] - mean).dot(e2));
-  if (q.size() < 20) {
+  // The section in a slab across the axis: the centre and orientation of the smallest bounding
+  // rectangle of the points whose coordinate along the axis lies in [lo, hi] (0.5° steps).
+  struct Slab {
+    bool ok = false;
+    Vector3 center = Vector3::Zero();
+    Vector3 x = Vector3::UnitX();
+  };
+  const auto slab = [&](const Vector3& axis, const Vector3& origin, double lo, double hi) {
+    Slab out;
+    const Vector3 e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+    std::vector<Eigen::Vector2d> q;
+    for (const Vector3& p : c) {
+      const double t = (p - origin).dot(axis);
+      if (t >= lo && t <= hi) q.emplace_back((p - origin).dot(e1), (p - origin).dot(e2));
+    }
+    if (q.size() < 20) return out;
+    // The orientation that puts the most points on the rectangle's sides (within 1 mm): what
+    // the cameras see of a prism is a few of its faces, an L whose minimum-area rectangle is
+    // turned; on the sides' rectangle every one of those points lies on an edge.
+    double best_score = -1, best_area = 1e18, best_th = 0;
+    Eigen::Vector2d best_center = Eigen::Vector2d::Zero(), best_size = Eigen::Vector2d::Zero();
+    for (int k = 0; k < 180; ++k) {
+      const double th = k * M_PI / 360;
+      const Eigen::Vector2d u(std::cos(th), std::sin(th)), v(-std::sin(th), std::cos(th));
+      double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+      for (const auto& p : q) {
+        u0 = std::min(u0, p.dot(u));
+        u1 = std::max(u1, p.dot(u));
+        v0 = std::min(v0, p.dot(v));
+        v1 = std::max(v1, p.dot(v));
+      }
+      int on_edge = 0;
+      for (const auto& p : q) {
+        const double du = std::min(p.dot(u) - u0, u1 - p.dot(u)), dv = std::min(p.dot(v) - v0, v1 - p.dot(v));
+        on_edge += std::min(du, dv) < 0.001;
+      }
+      const double area = (u1 - u0) * (v1 - v0);
+      if (on_edge > best_score || (on_edge == best_score && area < best_area)) {
+        best_score = on_edge;
+        best_area = area;
+        best_th = th;
+        best_center = 0.5 * (u0 + u1) * u + 0.5 * (v0 + v1) * v;
+        best_size = Eigen::Vector2d(u1 - u0, v1 - v0);
+      }
+    }
+    double th = best_th;
+    if (best_size.y() > best_size.x()) th += M_PI / 2;  // x along the longer side
+    out.ok = true;
+    out.center = origin + best_center.x() * e1 + best_center.y() * e2 + 0.5 * (lo + hi) * axis;
+    out.x = std::cos(th) * e1 + std::sin(th) * e2;
+    return out;
+  };
+  const auto tip_extent = [&](const Vector3& axis, const Vector3& origin) {
+    std::vector<double> s;
+    s.reserve(c.size());
+    for (const Vector3& p : c) s.push_back((p - origin).dot(axis));
+    return Percentile(s, 0.998);
+  };
+  // The axis through the section centres of two slabs of the body (near the tip and 20 mm up),
+  // refined once: the principal axis alone leans towards the handle and the side the cameras see.
+  for (int pass = 0; pass < 2; ++pass) {
+    const double s_tip = tip_extent(a, mean);
+    const Slab lower = slab(a, mean, s_tip - p_.tip_slab_m, s_tip);
+    const Slab upper = slab(a, mean, s_tip - 0.020 - p_.tip_slab_m, s_tip - 0.020);
+    if (!lower.ok || !upper.ok) break;
+    a = (lower.center - upper.center).normalized();
+    mean = lower.center;
+  }
+  const double s_tip = tip_extent(a, mean);
+  const Slab tip = slab(a, mean, s_tip - p_.tip_slab_m, s_tip);
+  if (!tip.ok) {
     d.detail = "too few points near the tip";
     return d;
   }
-  // The section's orientation: the minimum-area bounding rectangle over 0.5° steps in [0, 90°);
-  // its centre is the axis, its longer side x (a rectangle's width; any facet for regular ones).
-  double best_area = 1e18, best_th = 0;
-  Eigen::Vector2d best_center = Eigen::Vector2d::Zero(), best_size = Eigen::Vector2d::Zero();
-  for (int k = 0; k < 180; ++k) {
-    const double th = k * M_PI / 360;
-    const Eigen::Vector2d u(std::cos(th), std::sin(th)), v(-std::sin(th), std::cos(th));
-    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
-    for (const auto& p : q) {
-      u0 = std::min(u0, p.dot(u));
-      u1 = std::max(u1, p.dot(u));
-      v0 = std::min(v0, p.dot(v));
-      v1 = std::max(v1, p.dot(v));
-    }
-    const double area = (u1 - u0) * (v1 - v0);
-    if (area < best_area) {
-      best_area = area;
-      best_th = th;
-      best_center = 0.5 * (u0 + u1) * u + 0.5 * (v0 + v1) * v;
-      best_size = Eigen::Vector2d(u1 - u0, v1 - v0);
-    }
-  }
-  double th = best_th;
-  if (best_size.y() > best_size.x()) th += M_PI / 2;  // x along the longer side
-  const Vector3 x = std::cos(th) * e1 + std::sin(th) * e2;
+  const Vector3 x = (tip.x - tip.x.dot(a) * a).normalized();
   d.X_WK.linear().col(2) = a;
   d.X_WK.linear().col(0) = x;
   d.X_WK.linear().col(1) = a.cross(x);
-  d.X_WK.translation() = mean + s_tip * a + best_center.x() * e1 + best_center.y() * e2;
+  d.X_WK.translation() = tip.center + 0.5 * p_.tip_slab_m * a;  // the slab's centre → its lower face
   d.ok = true;
   return d;
 }

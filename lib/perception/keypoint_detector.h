@@ -7,8 +7,9 @@
 //    error distribution is the scenario's, nothing else.
 //  - GeometricPegDetector: works from the segmented depth cloud alone, for pegs (and USB drives)
 //    standing on their tip: the principal axis of the cloud is the peg axis, its lower extreme
-//    the tip (peg_end), and the section's orientation about the axis the minimum-area rectangle of
-//    the points near the tip. Its error is whatever the geometry and the camera noise make it.
+//    the tip (peg_end) — the axis refined through the section centres of two slabs of the body —,
+//    and the section's orientation about the axis the rectangle whose sides hold the most of the
+//    points near the tip. Its error is whatever the geometry and the camera noise make it.
 #pragma once
 
 #include <random>

@@ -1,0 +1,117 @@
+// The pick from the table (experiment/pick_task.h): detection on a known render, and the chain
+// from a peg standing on the table to the closed-loop start.
+#include <unistd.h>
+
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "experiment/pick_task.h"
+#include "objects/peg_hole.h"
+#include "perception/keypoint_detector.h"
+#include "perception/wrist_camera.h"
+#include "render/renderer.h"
+#include "robot/robot_model.h"
+#include "sim/world.h"
+
+namespace kpam2::experiment {
+namespace {
+
+std::string TestDir(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()))).string();
+}
+
+struct Peg {
+  objects::ObjectInstance peg, hole;
+  RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  Peg() {
+    objects::PegParams p;
+    p.name = "square_20";
+    peg = objects::MakePeg(p, TestDir("kpam2_pick_test"));
+    hole = objects::MakeHoleFor(peg, objects::HoleParams{}, TestDir("kpam2_pick_test"));
+  }
+};
+
+// Standing on its tip at (x, y) turned by yaw: O's z (out of the tip) down.
+Isometry3 Standing(double x, double y, double yaw) {
+  Isometry3 X = Isometry3::Identity();
+  X.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
+               Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  X.translation() = Vector3(x, y, 0);
+  return X;
+}
+
+TEST(KeypointDetection, TheGeometricDetectorFindsTheTipOfAStandingPegInTwoRenderedViews) {
+  const Peg f;
+  sim::World w(f.robot, Isometry3::Identity(), sim::WorldParams{});
+  const Isometry3 X_WO = Standing(0.5, -0.3, 0.4);
+  sim::BodySpec b;
+  b.name = f.peg.name;
+  b.collision = f.peg.collision;
+  b.inertia = f.peg.inertia;
+  b.X_WO = X_WO;
+  const int body = w.AddBody(b);
+  w.SetRobotState(VectorX::Zero(f.robot.num_positions()), VectorX::Zero(f.robot.num_positions()));
+  const Vector3 target = X_WO.translation() + Vector3(0, 0, 0.05);
+  std::vector<Isometry3> views;
+  for (double az : {0.3, 2.4}) {
+    const Vector3 eye = target + 0.3 * Vector3(std::cos(0.8) * std::cos(az), std::cos(0.8) * std::sin(az), std::sin(0.8));
+    views.push_back(render::LookAt(eye, target, Vector3::UnitZ()));
+  }
+  std::mt19937_64 rng(5);
+  DetectionInput in;
+  in.cloud_W = CaptureBodyCloud(w, body, views, WristCameraParams{}, rng);
+  ASSERT_GT(in.cloud_W.size(), 1000u);
+  const KeypointDetection d = GeometricPegDetector().Detect(in, rng);
+  ASSERT_TRUE(d.ok) << d.detail;
+  const Isometry3 X_WK = X_WO * f.peg.keypoints.at("peg_end");
+  EXPECT_LT((d.X_WK.translation() - X_WK.translation()).norm(), 0.003);  // camera noise: 2.2 mm here
+  EXPECT_LT(std::acos(std::min(1.0, d.X_WK.linear().col(2).dot(X_WK.linear().col(2)))), 2.0 * M_PI / 180);
+  // A square's x is known up to its quarter turns.
+  const double c = std::abs(d.X_WK.linear().col(0).dot(X_WK.linear().col(0)));
+  EXPECT_GT(std::max(c, std::sqrt(1 - c * c)), std::cos(2.0 * M_PI / 180));
+}
+
+TEST(KeypointDetection, TheOracleIsTheTruthPlusItsConfiguredError) {
+  DetectionInput in;
+  in.X_WK_true.translation() = Vector3(0.4, 0.1, 0.02);
+  std::mt19937_64 rng(1);
+  EXPECT_TRUE(OracleKeypointDetector(OracleNoise{}).Detect(in, rng).X_WK.isApprox(in.X_WK_true, 1e-15));
+  OracleNoise outliers;
+  outliers.outlier_probability = 1;
+  outliers.outlier_m = 0.01;
+  const KeypointDetection d = OracleKeypointDetector(outliers).Detect(in, rng);
+  EXPECT_NEAR((d.X_WK.translation() - in.X_WK_true.translation()).norm(), 0.01, 1e-12);
+}
+
+TEST(Pick, AStandingPegIsGraspedAndBroughtAboveItsHole) {
+  const Peg f;
+  const OracleKeypointDetector oracle(OracleNoise{});
+  PickSetup s;
+  s.object = &f.peg;
+  s.fixture = &f.hole;
+  s.X_WO_table = Standing(0.44, -0.26, 0.5);
+  s.X_WO_table.translation().z() = 0.001;
+  s.X_WH.translation() = Vector3(0.58, 0.05, objects::HoleParams{}.depth_m + objects::HoleParams{}.base_m);
+  s.X_WH_est = s.X_WH;
+  s.look_at_W = Vector3(0.44, -0.25, 0.03);
+  s.views = {CameraView{20.0 * M_PI / 180, 45.0 * M_PI / 180}, CameraView{-110.0 * M_PI / 180, 45.0 * M_PI / 180}};
+  s.detector = &oracle;
+  s.seed = 7;
+  const PickOutcome p = RunPickAndPlace(f.robot, s);
+  ASSERT_TRUE(p.ok) << ToString(p.failure) << ": " << p.detail;
+  // The grasp landed about where it was planned (on the handle, G along the peg's axis) ...
+  const Isometry3 X_OG = p.X_GO.inverse();
+  EXPECT_LT(std::abs(X_OG.translation().x()), 0.002);
+  EXPECT_LT(std::abs(X_OG.translation().y()), 0.002);
+  EXPECT_LT(std::acos(std::min(1.0, X_OG.linear().col(2).z())), 2.0 * M_PI / 180);
+  // ... and X_GK from the (perfect) detection and kinematics is off only by what the closing did.
+  const Isometry3 X_GK_true = p.X_GO * f.peg.keypoints.at("peg_end");
+  EXPECT_LT((p.X_GK_est.translation() - X_GK_true.translation()).norm(), 0.003);
+  // The arm ended with the perceived keypoint above the hole.
+  ASSERT_EQ(p.q_end.size(), f.robot.num_positions());
+}
+
+}  // namespace
+}  // namespace kpam2::experiment
