@@ -268,29 +268,41 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     planning::KeypointAxisTerm az;
     az.axis_K = Vector3::UnitZ();
     az.target_W = -s.X_WH_est.linear().col(2);
-    planning::KeypointAxisTerm ax;
-    ax.axis_K = Vector3::UnitX();
-    ax.target_W = s.X_WH_est.linear().col(0);
-    prob.axes = {az, ax};
-    const planning::KpamTargetResult target = planning::SolveKpamTarget(prob);
-    if (!target.feasible) {
-      out.failure = Failure::kIkFailed;
-      out.detail = "kPAM target infeasible: " + target.detail;
-      return out;
+    // The x target: the fixture's x, or for a half-turn-symmetric fit also −x; the nearer to the
+    // keypoint's present x is tried first, the other when the arm cannot reach the first.
+    std::vector<Vector3> x_targets{s.X_WH_est.linear().col(0)};
+    if (s.half_turn_symmetric) {
+      x_targets.push_back(-x_targets[0]);
+      if (X_WK_now.linear().col(0).dot(x_targets[0]) < 0) std::swap(x_targets[0], x_targets[1]);
     }
-    const Isometry3 X_WG_target = target.T * X_WG_lifted;
-    Isometry3 X_WG_up = X_WG_lifted;
-    X_WG_up.translation().z() = std::max(X_WG_lifted.translation().z(), X_WG_target.translation().z()) + kAboveTargetM;
-    Isometry3 X_WG_above = X_WG_target;
-    X_WG_above.translation().z() += kAboveTargetM;
     const RobotModel& held = w.robot();
     const VectorX q_lifted = w.q();
-    const IkResult up = ik(X_WG_up, q_lifted, held);
-    const IkResult above = ik(X_WG_above, up.q, held);
-    const IkResult final_q = ik(X_WG_target, above.q, held);
+    IkResult up, above, final_q;
+    why.clear();
+    for (const Vector3& x_target : x_targets) {
+      planning::KeypointAxisTerm ax;
+      ax.axis_K = Vector3::UnitX();
+      ax.target_W = x_target;
+      prob.axes = {az, ax};
+      const planning::KpamTargetResult target = planning::SolveKpamTarget(prob);
+      if (!target.feasible) {
+        why = "kPAM target infeasible: " + target.detail;
+        continue;
+      }
+      const Isometry3 X_WG_target = target.T * X_WG_lifted;
+      Isometry3 X_WG_up = X_WG_lifted;
+      X_WG_up.translation().z() = std::max(X_WG_lifted.translation().z(), X_WG_target.translation().z()) + kAboveTargetM;
+      Isometry3 X_WG_above = X_WG_target;
+      X_WG_above.translation().z() += kAboveTargetM;
+      up = ik(X_WG_up, q_lifted, held);
+      above = ik(X_WG_above, up.q, held);
+      final_q = ik(X_WG_target, above.q, held);
+      if (up.converged && above.converged && final_q.converged) break;
+      why = "no arm configuration for the kPAM target";
+    }
     if (!up.converged || !above.converged || !final_q.converged) {
       out.failure = Failure::kIkFailed;
-      out.detail = "no arm configuration for the kPAM target";
+      out.detail = why;
       return out;
     }
     const VectorX q_up = WithFingers(up.q, fingers, out.finger_q);

@@ -31,6 +31,8 @@ struct PickSetup {
   Isometry3 X_WH = Isometry3::Identity();        // the fixture, true (the world) …
   Isometry3 X_WH_est = Isometry3::Identity();    // … and perceived (the target)
   double approach_height_m = 0.03;               // the closed-loop start: keypoint this far above
+  bool half_turn_symmetric = false;              // the fit is the same turned by 180° about the axis
+                                                 // (the target then keeps the nearer of ±x)
   Vector3 look_at_W = Vector3(0.45, -0.25, 0.03);  // the pick region's centre: where the camera looks
   std::vector<CameraView> views;                 // around look_at_W (azimuth about z, elevation)
   double view_distance_m = 0.30;

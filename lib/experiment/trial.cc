@@ -144,6 +144,14 @@ PickOutcome RunPick(const Scenario& s, const InstancePair& inst, const RobotMode
   p.X_WH = setup.X_WH;
   p.X_WH_est = setup.X_WH_est;
   p.approach_height_m = setup.approach_height_m;
+  // Sections that fit turned by a half turn: bricks, rectangles, even polygons, round ones.
+  const auto& prm = inst.peg.parameters;
+  const auto code = prm.find("section_code"), sides = prm.find("sides");
+  if (IsLego(s)) {
+    p.half_turn_symmetric = true;
+  } else if (code != prm.end() && static_cast<objects::Section>(static_cast<int>(code->second)) != objects::Section::kUsbA) {
+    p.half_turn_symmetric = sides == prm.end() || static_cast<int>(sides->second) % 2 == 0;
+  }
   p.look_at_W = Vector3(0.5 * (s.start.x_m.lo + s.start.x_m.hi), 0.5 * (s.start.y_m.lo + s.start.y_m.hi), 0.03);
   p.views = s.start.views;
   p.view_distance_m = s.start.view_distance_m;
