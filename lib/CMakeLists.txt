@@ -16,6 +16,7 @@ add_library(kpam2_core STATIC
   agent/agent.cc
   agent/insertion_agent.cc
   agent/open_loop_agent.cc
+  agent/wiping_agent.cc
 )
 target_include_directories(kpam2_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
@@ -43,6 +44,8 @@ add_subdirectory(experiment)
 add_library(kpam2_experiment STATIC
   experiment/draws.cc
   experiment/peg_hole_task.cc
+  experiment/task_common.cc
+  experiment/wiping_task.cc
   experiment/runner.cc
   experiment/sweep.cc
   experiment/progress.cc

@@ -77,9 +77,7 @@ TrialOutput RunJob(const JobContext& c, const Job& job) {
   const TrialDraws d = DrawTrial(s, job.index);
   const int sample = c.render_sample >= 0 ? c.render_sample : s.renders;
   if (c.render != RenderMode::kNone && job.index < sample) {
-    Isometry3 X_WH = Isometry3::Identity();
-    X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
-    hook = TrialRenderHook(c.render_dir, c.video_fps, job.method + "_" + std::to_string(job.index), X_WH);
+    hook = TrialRenderHook(c.render_dir, c.video_fps, job.method + "_" + std::to_string(job.index), RenderTarget(s, d));
   }
   const auto fault = c.faults.find(job.id());
   double physics_s = 0;

@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "experiment/json_fields.h"
+#include "objects/eraser.h"
 #include "objects/object_instance.h"
 #include "objects/peg_params_json.h"
 #include "objects/user_mesh.h"
@@ -26,8 +27,8 @@ using internal::Unit;
 const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
-    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "kpam2"};
-const std::vector<std::string> kTasks = {"peg_hole", "usb_port"};
+    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "kpam2", "wiping"};
+const std::vector<std::string> kTasks = {"peg_hole", "usb_port", "wiping"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
 const std::vector<std::string> kMethodsNotYet = {};
 
@@ -137,7 +138,11 @@ void ReadCatalogInstance(FieldReader& r, const Json& j, const std::string& ptr, 
     return;
   }
   try {
-    objects::LoadCatalogPeg(catalog.dir(), spec->catalog, catalog.category_dir());
+    if (catalog.category_dir() == "erasers") {
+      objects::LoadCatalogEraser(catalog.dir(), spec->catalog);
+    } else {
+      objects::LoadCatalogPeg(catalog.dir(), spec->catalog, catalog.category_dir());
+    }
   } catch (const std::exception& e) {
     r.Error(here, "catalog peg \"" + spec->catalog + "\" is invalid: " + e.what());
   }
@@ -240,12 +245,29 @@ void ReadInstances(FieldReader& r, const Json& root, const std::string& base_dir
 // hole: the objects `kpam2 run` will build, so that a mesh or keypoint file that the parser alone
 // cannot judge (empty, not a closed surface, not convex, peg_end off the axis) or a hole that
 // cannot be made is reported here, before anything is written.
+// The wiping task: catalog erasers only (checked by building them).
+void CheckEraserInstance(FieldReader& r, const InstanceSpec& spec, const std::string& ptr, const std::string& objects_dir) {
+  if (spec.catalog.empty()) {
+    r.Error(ptr, "expected a \"catalog\" eraser (objects/erasers/) for the wiping task");
+    return;
+  }
+  try {
+    objects::BuildEraser(objects::LoadCatalogEraser(objects_dir, spec.catalog));
+  } catch (const std::exception& e) {
+    r.Error(Child(ptr, "catalog"), std::string("cannot build this eraser: ") + e.what());
+  }
+}
+
 void CheckInstanceObjects(FieldReader& r, const std::vector<InstanceSpec>& specs, const std::map<size_t, size_t>& clean,
                           const objects::HoleParams* hole, const std::string& objects_dir,
                           const std::string& category_dir) {
   for (const auto& [i, k] : clean) {
     const InstanceSpec& spec = specs[k];
     const std::string ptr = Child("/instances", i);
+    if (category_dir == "erasers") {
+      CheckEraserInstance(r, spec, ptr, objects_dir);
+      continue;
+    }
     objects::ObjectInstance peg;
     try {
       if (!spec.mesh_path.empty()) {
@@ -467,6 +489,37 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
 }
 
+void ReadWiping(FieldReader& r, const Json& root, const std::string& task, WipingSpec* w) {
+  if (!root.contains("wiping")) return;
+  const Json& j = root.at("wiping");
+  if (task != "wiping") {
+    r.Error("/wiping", "applies only to the task \"wiping\" (this scenario's task is \"" + task + "\")");
+    return;
+  }
+  const std::string ptr = "/wiping";
+  if (!r.Object(j, ptr, {"strip_length_mm", "strip_width_mm", "cell_mm", "coverage_threshold", "normal_force_N",
+                         "table_force_N", "board_margin_mm", "board_depth_mm", "board_thickness_mm", "rim_height_mm",
+                         "rim_width_mm", "press_force_N"})) {
+    return;
+  }
+  r.Number(j, ptr, "strip_length_mm", Unit::kMm, Bounds{20, 1000, true}, &w->strip_length_m);
+  r.Number(j, ptr, "strip_width_mm", Unit::kMm, Bounds{2, 200, true}, &w->strip_width_m);
+  r.Number(j, ptr, "cell_mm", Unit::kMm, Bounds{0.5, 20, true}, &w->cell_m);
+  r.Number(j, ptr, "coverage_threshold", Unit::kSi, Bounds{0, 1, true}, &w->coverage_threshold);
+  r.Number(j, ptr, "normal_force_N", Unit::kSi, Bounds{0, 100}, &w->normal_force_N);
+  r.Number(j, ptr, "table_force_N", Unit::kSi, Bounds{0, 100}, &w->table_force_N);
+  r.Number(j, ptr, "board_margin_mm", Unit::kMm, Bounds{0, 1000}, &w->board_margin_m);
+  r.Number(j, ptr, "board_depth_mm", Unit::kMm, Bounds{10, 2000, true}, &w->board_depth_m);
+  r.Number(j, ptr, "board_thickness_mm", Unit::kMm, Bounds{1, 100, true}, &w->board_thickness_m);
+  r.Number(j, ptr, "rim_height_mm", Unit::kMm, Bounds{0.5, 50, true}, &w->rim_height_m);
+  r.Number(j, ptr, "rim_width_mm", Unit::kMm, Bounds{1, 100, true}, &w->rim_width_m);
+  r.Number(j, ptr, "press_force_N", Unit::kSi, Bounds{0.1, 50, true}, &w->press_force_N);
+  if (w->board_depth_m <= w->strip_width_m) {
+    r.Error("/wiping/board_depth_mm", "expected more than the strip width (" +
+                                          internal::FormatShortest(FromSi(w->strip_width_m, Unit::kMm)) + " mm)");
+  }
+}
+
 Json ParseFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the scenario file");
@@ -486,7 +539,10 @@ Json ParseFile(const std::string& path) {
 
 }  // namespace
 
-std::string CatalogDir(const std::string& task) { return task == "usb_port" ? "usb" : "pegs"; }
+std::string CatalogDir(const std::string& task) {
+  if (task == "wiping") return "erasers";
+  return task == "usb_port" ? "usb" : "pegs";
+}
 
 Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   const Json root = ParseFile(path);
@@ -521,6 +577,7 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   const size_t errors_before_hole = errors.size();
   ReadHole(r, root, &s.hole);
   bool hole_clean = errors.size() == errors_before_hole;
+  ReadWiping(r, root, s.task, &s.wiping);
   ReadMethods(r, root, &s.methods);
   r.Number(root, "", "time_limit_s", Unit::kSi, kTimeLimitS, &s.time_limit_s);
   r.Number(root, "", "success_depth_mm", Unit::kMm, kSuccessDepthMm, &s.success_depth_m);

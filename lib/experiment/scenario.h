@@ -77,6 +77,23 @@ struct PoseBaselineSpec {
   DepthNoiseParams noise;
 };
 
+// The whiteboard-wiping task (task "wiping"): the board, its strip and the success criterion.
+// Used only for that task; written back (resolved) only for it.
+struct WipingSpec {
+  double strip_length_m = 0.250;       // along the board's frame (x)
+  double strip_width_m = 0.020;        // across, from the frame's inner face (y)
+  double cell_m = 0.002;               // coverage grid cell
+  double coverage_threshold = 0.90;    // success: at least this fraction of the strip's cells pressed on
+  double normal_force_N = 1.0;         // a step marks cells when the pad's normal force exceeds this
+  double table_force_N = 0.5;          // a tool-side contact with the table above this: collision_with_table
+  double board_margin_m = 0.120;       // the board beyond each end of the strip
+  double board_depth_m = 0.250;        // the board across, from the frame
+  double board_thickness_m = 0.015;
+  double rim_height_m = 0.006;         // the board's raised frame along the strip
+  double rim_width_m = 0.015;
+  double press_force_N = 4.0;          // the agents' normal force (the open loop's preload depth from it)
+};
+
 // Methods: "closed_loop", "open_loop", "pose_6dof", each with its trial count.
 struct MethodSpec {
   std::string name;
@@ -95,6 +112,7 @@ struct Scenario {
   PerceptionSpec perception;
   PoseBaselineSpec pose_6dof;
   objects::HoleParams hole;
+  WipingSpec wiping;                  // task "wiping" only
   std::vector<MethodSpec> methods;
   std::uint64_t seed = 1;
   double time_limit_s = 20.0;         // simulated time per trial
@@ -113,7 +131,8 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path, const std::string& objects_dir);
 
 // The catalog directory (under objects/) a task's instances come from: "pegs" for peg_hole,
-// "usb" for usb_port (USB drives: pegs with the standard USB-A plug, ports with their tongue).
+// "usb" for usb_port (USB drives: pegs with the standard USB-A plug, ports with their tongue),
+// "erasers" for wiping (objects/erasers/<name>.json, objects/eraser.h).
 std::string CatalogDir(const std::string& task);
 
 // The scenario with every default filled in, as JSON text (stable key order, units in key names),

@@ -96,6 +96,22 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   j["hole"]["chamfer_mm"] = FromSi(s.hole.chamfer_m, Unit::kMm);
   j["hole"]["wall_mm"] = FromSi(s.hole.wall_m, Unit::kMm);
   j["hole"]["base_mm"] = FromSi(s.hole.base_m, Unit::kMm);
+  if (s.task == "wiping") {
+    const WipingSpec& w = s.wiping;
+    OJson& q = j["wiping"];
+    q["strip_length_mm"] = FromSi(w.strip_length_m, Unit::kMm);
+    q["strip_width_mm"] = FromSi(w.strip_width_m, Unit::kMm);
+    q["cell_mm"] = FromSi(w.cell_m, Unit::kMm);
+    q["coverage_threshold"] = w.coverage_threshold;
+    q["normal_force_N"] = w.normal_force_N;
+    q["table_force_N"] = w.table_force_N;
+    q["board_margin_mm"] = FromSi(w.board_margin_m, Unit::kMm);
+    q["board_depth_mm"] = FromSi(w.board_depth_m, Unit::kMm);
+    q["board_thickness_mm"] = FromSi(w.board_thickness_m, Unit::kMm);
+    q["rim_height_mm"] = FromSi(w.rim_height_m, Unit::kMm);
+    q["rim_width_mm"] = FromSi(w.rim_width_m, Unit::kMm);
+    q["press_force_N"] = w.press_force_N;
+  }
   j["methods"] = OJson::array();
   for (const auto& m : s.methods) j["methods"].push_back(OJson{{"name", m.name}, {"trials", m.trials}});
   j["time_limit_s"] = s.time_limit_s;

@@ -22,7 +22,7 @@ struct IdName {
   const char* name;
 };
 // The paper's Table I rows, in its order, and its columns.
-constexpr IdName kTasks[] = {{"whiteboard_wiping", "Whiteboard wiping"},
+constexpr IdName kTasks[] = {{"wiping", "Whiteboard wiping"},
                              {"peg_hole", "Printed peg-hole"},
                              {"lego_block", "LEGO block"},
                              {"usb_port", "USB port"}};
@@ -33,7 +33,8 @@ constexpr IdName kMethods[] = {{"closed_loop", "Our method (closed loop)"},
 constexpr Failure kReasons[] = {Failure::kJam,         Failure::kNoOverlap, Failure::kCollisionWithFixture,
                                 Failure::kForceLimit,  Failure::kTimeout,   Failure::kJointLimit,
                                 Failure::kSimDiverged, Failure::kError,     Failure::kCrash,
-                                Failure::kRegistrationFailed, Failure::kWrongWayRound};
+                                Failure::kRegistrationFailed, Failure::kWrongWayRound, Failure::kCollisionWithTable,
+                                Failure::kNotAlignedWithEdge, Failure::kContactLost};
 
 // Canonical position: known ids by their table index, unknown ids after them (then by name).
 template <size_t N>

@@ -11,8 +11,11 @@
 
 #include "agent/insertion_agent.h"
 #include "agent/open_loop_agent.h"
+#include "agent/wiping_agent.h"
 #include "common/error.h"
 #include "experiment/trial_log.h"
+#include "experiment/wiping_task.h"
+#include "objects/eraser.h"
 #include "objects/peg_params_json.h"
 #include "objects/user_mesh.h"
 #include "perception/pose_estimator.h"
@@ -123,6 +126,167 @@ TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::
   return r;
 }
 
+// ---- The whiteboard-wiping task (issue 7): its objects, agents, estimator and trial. ----
+namespace {
+
+PoseEstimatorParams EstimatorParams(const PoseBaselineSpec& spec) {
+  PoseEstimatorParams p;
+  p.width = spec.width_px;
+  p.height = spec.height_px;
+  p.fov_y_rad = spec.fov_y_rad;
+  p.distance_m = spec.distance_m;
+  p.views = spec.views;
+  p.noise = spec.noise;
+  p.template_points = spec.template_points;
+  return p;
+}
+
+// For wiping, InstanceObjects holds peg = the eraser and hole = the whiteboard.
+objects::WhiteboardParams BoardParams(const Scenario& s) {
+  const WipingSpec& w = s.wiping;
+  objects::WhiteboardParams b;
+  b.strip_length_m = w.strip_length_m;
+  b.strip_width_m = w.strip_width_m;
+  b.margin_m = w.board_margin_m;
+  b.depth_m = w.board_depth_m;
+  b.thickness_m = w.board_thickness_m;
+  b.rim_height_m = w.rim_height_m;
+  b.rim_width_m = w.rim_width_m;
+  return b;
+}
+
+InstanceObjects BuildWipingObjects(const Scenario& s, const InstanceSpec& spec, const std::string& objects_out) {
+  InstanceObjects p;
+  objects::EraserParams params = objects::LoadCatalogEraser(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.catalog);
+  params.name = spec.name;
+  p.peg = objects::MakeEraser(params, objects_out);
+  p.hole = objects::MakeWhiteboard(BoardParams(s), objects_out);
+  p.tuned_on = spec.tuned_on;
+  return p;
+}
+
+// closed_loop and pose_6dof: the wiping agent; open_loop: the same agent without force feedback.
+// pad_half_width_m: the pad's half-width as the method perceives it.
+std::unique_ptr<Agent> MakeWipingAgent(const std::string& method, const Scenario& s, double pad_half_width_m) {
+  WipingAgentParams p;
+  p.strip_length_m = s.wiping.strip_length_m;
+  p.press_force_N = s.wiping.press_force_N;
+  p.pad_half_width_m = pad_half_width_m;
+  if (method == "closed_loop" || method == "pose_6dof") return std::make_unique<WipingAgent>(p);
+  if (method == "open_loop") {
+    p.force_feedback = false;
+    return std::make_unique<WipingAgent>(p);
+  }
+  throw InputError(s.source, "/methods", "unknown method '" + method + "'");
+}
+
+std::shared_ptr<const PoseKeypointEstimator> MakeWipingEstimator(const Scenario& s, const std::string& objects_out) {
+  objects::EraserParams params =
+      objects::LoadCatalogEraser(std::string(KPAM2_SOURCE_DIR) + "/objects", s.pose_6dof.template_catalog);
+  params.name = "template_" + s.pose_6dof.template_catalog;
+  const objects::ObjectInstance templ = objects::MakeEraser(params, objects_out);
+  return std::make_shared<PoseKeypointEstimator>(templ, "pad_center", EstimatorParams(s.pose_6dof));
+}
+
+// The board frame (board_edge) of a trial's draws in W: placed on the table top.
+Isometry3 BoardPose(const Scenario& s, const TrialDraws& d) {
+  Isometry3 X_WB = Isometry3::Identity();
+  X_WB.linear() = Eigen::AngleAxisd(d.placement[2], Vector3::UnitZ()).toRotationMatrix();
+  X_WB.translation() = Vector3(d.placement[0], d.placement[1], s.wiping.board_thickness_m);
+  return X_WB;
+}
+
+TrialRecord RunOneWipingTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot,
+                              const std::string& method, const PoseKeypointEstimator* estimator, const TrialDraws& d,
+                              const FrameHook& hook, const InjectedFault* fault, double frame_period_s,
+                              double* physics_s) {
+  TrialRecord r = DrawnRecord(s, inst, method, d);
+  WipingTrialSetup setup;
+  setup.eraser = &inst.peg;
+  setup.board = &inst.hole;
+  const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
+  setup.X_GO = X_OG.inverse();
+  const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("pad_center");
+  setup.X_GK_est = X_GK_true * d.peg_error;
+  setup.X_WB = BoardPose(s, d) * inst.hole.keypoints.at("board_edge");
+  setup.X_WB_est = setup.X_WB * d.hole_error;
+  setup.approach_height_m = s.approach_height_m;
+  setup.time_limit_s = s.time_limit_s;
+  setup.force_limit_N = s.force_limit_N;
+  setup.criteria.strip_length_m = s.wiping.strip_length_m;
+  setup.criteria.strip_width_m = s.wiping.strip_width_m;
+  setup.criteria.cell_m = s.wiping.cell_m;
+  setup.criteria.coverage_threshold = s.wiping.coverage_threshold;
+  setup.criteria.normal_force_N = s.wiping.normal_force_N;
+  setup.criteria.table_force_N = s.wiping.table_force_N;
+  setup.sim = s.sim;
+  setup.sensor_seed = d.sensor_seed;
+  setup.frame_period_s = hook ? frame_period_s : 0;
+  // The pad's half-width the method knows: the keypoint methods detect the pad's sides (the
+  // detection's position noise, its own stream); the pose baseline has its template's.
+  Rng width_rng(TrialSeed(d.seed, 2));
+  double half_width = 0.5 * inst.peg.parameters.at("pad_width_m") + s.perception.grasped.position_sigma_m * width_rng.Normal();
+  if (estimator) {
+    const std::uint64_t camera_seed = TrialSeed(d.seed, 1);
+    setup.estimate_grasped = [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
+                                                      const Isometry3& X_GK_detected) {
+      const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
+      GraspedEstimate e;
+      e.ok = p.ok;
+      e.detail = p.detail;
+      e.X_GK = p.X_GK;
+      e.fitness = p.fitness;
+      e.rmse_m = p.rmse_m;
+      e.points = p.cloud_points;
+      return e;
+    };
+    half_width = 0.5 * objects::BuildEraser(objects::LoadCatalogEraser(std::string(KPAM2_SOURCE_DIR) + "/objects",
+                                                                       s.pose_6dof.template_catalog))
+                           .parameters.at("pad_width_m");
+  }
+  try {
+    std::unique_ptr<Agent> agent = MakeWipingAgent(method, s, half_width);
+    if (fault) agent = std::make_unique<FaultInjectingAgent>(std::move(agent), *fault);
+    const WipingOutcome out = RunWipingTrial(robot, setup, *agent, hook);
+    r.success = out.success;
+    r.failure = out.failure;
+    r.failure_detail = out.detail;
+    r.coverage = out.coverage;
+    r.peak_force_N = out.peak_force_N;
+    r.peak_penetration_m = out.peak_penetration_m;
+    r.sim_time_s = out.sim_time_s;
+    if (out.estimate) {
+      r.registration_fitness = out.estimate->fitness;
+      r.registration_rmse_m = out.estimate->rmse_m;
+      r.registration_points = out.estimate->points;
+    }
+    if (out.estimate && !out.estimate->ok) {
+      r.estimate_error_m = r.estimate_error_rad = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      const Isometry3 E = X_GK_true.inverse() * out.X_GK_used;
+      r.estimate_error_m = E.translation().norm();
+      r.estimate_error_rad = Angle(E);
+    }
+    *physics_s = out.physics_wall_s;
+  } catch (const std::exception& e) {
+    r.success = false;
+    r.failure = Failure::kError;
+    r.failure_detail = e.what();
+  }
+  return r;
+}
+
+}  // namespace
+
+Isometry3 RenderTarget(const Scenario& s, const TrialDraws& d) {
+  if (s.task == "wiping") {  // the strip's middle
+    return BoardPose(s, d) * Isometry3(Eigen::Translation3d(0.5 * s.wiping.strip_length_m, -0.5 * s.wiping.strip_width_m, 0));
+  }
+  Isometry3 X_WH = Isometry3::Identity();
+  X_WH.translation() = Vector3(d.placement[0], d.placement[1], s.hole.depth_m + s.hole.base_m);
+  return X_WH;
+}
+
 // One trial of `method` on the draws `d`: builds the setup from the draws (truth for the world,
 // truth × detection error for perception), runs it and fills the record. Never throws for a
 // failure inside the trial: that becomes Failure::kError with the message. `fault`: the agent
@@ -131,6 +295,9 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
                         const PoseKeypointEstimator* estimator, const TrialDraws& d, const FrameHook& hook,
                         const InjectedFault* fault, const std::string& log_path, int log_every,
                         double frame_period_s, double* physics_s) {
+  if (s.task == "wiping") {
+    return RunOneWipingTrial(s, inst, robot, method, estimator, d, hook, fault, frame_period_s, physics_s);
+  }
   TrialRecord r = DrawnRecord(s, inst, method, d);
 
   PegHoleTrialSetup setup;
@@ -239,6 +406,7 @@ std::map<std::string, InjectedFault> ParseInjectedFaults(const char* value) {
 }
 
 InstanceObjects BuildInstanceObjects(const Scenario& s, const InstanceSpec& spec, const std::string& objects_out) {
+  if (s.task == "wiping") return BuildWipingObjects(s, spec, objects_out);
   InstanceObjects p;
   if (!spec.mesh_path.empty()) {
     p.peg = objects::LoadUserPeg(spec.mesh_path, spec.keypoints_path, spec.mesh_density_kg_m3, objects_out);
@@ -256,6 +424,7 @@ InstanceObjects BuildInstanceObjects(const Scenario& s, const InstanceSpec& spec
 }
 
 std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scenario) {
+  if (scenario.task == "wiping") return MakeWipingAgent(method, scenario, WipingAgentParams{}.pad_half_width_m);
   if (method == "closed_loop") {
     InsertionAgentParams p;
     return std::make_unique<InsertionAgent>(p);
@@ -274,6 +443,7 @@ std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& scen
 std::shared_ptr<const PoseKeypointEstimator> MakeGraspedEstimator(const std::string& method, const Scenario& s,
                                                                   const std::string& objects_out) {
   if (method != "pose_6dof") return nullptr;  // the keypoint methods act on the detection
+  if (s.task == "wiping") return MakeWipingEstimator(s, objects_out);
   const PoseBaselineSpec& spec = s.pose_6dof;
   objects::PegParams params = objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", spec.template_catalog, CatalogDir(s.task));
   params.name = "template_" + spec.template_catalog;

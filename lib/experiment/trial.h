@@ -21,6 +21,9 @@ using InstancePair = InstanceObjects;
 // video <stem>.mp4 at `fps`. X_WH: the fixture, which the camera looks at.
 FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string& stem, const Isometry3& X_WH);
 
+// What a trial's renders look at: the fixture's top (peg tasks), the strip's middle (wiping).
+Isometry3 RenderTarget(const Scenario& s, const TrialDraws& d);
+
 // The part of a trial's record that comes from its draws alone (before it runs).
 TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::string& method, const TrialDraws& d);
 

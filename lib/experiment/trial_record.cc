@@ -36,6 +36,9 @@ constexpr FailureName kFailureNames[] = {
     {Failure::kCrash, "crash"},
     {Failure::kRegistrationFailed, "registration_failed"},
     {Failure::kWrongWayRound, "wrong_way_round"},
+    {Failure::kCollisionWithTable, "collision_with_table"},
+    {Failure::kNotAlignedWithEdge, "not_aligned_with_edge"},
+    {Failure::kContactLost, "contact_lost"},
 };
 
 // Appends "key": value pairs in call order; one line, no spaces.
@@ -111,7 +114,8 @@ const std::vector<std::string> kKeys = {"id",
                                         "peak_force_N",
                                         "peak_penetration_mm",
                                         "penetration_flag",
-                                        "sim_time_s"};
+                                        "sim_time_s",
+                                        "coverage"};
 
 // Reads one parsed line; the first problem throws.
 class LineReader {
@@ -222,6 +226,7 @@ std::string ToJsonLine(const TrialRecord& r) {
   w.Number("peak_penetration_mm", r.peak_penetration_m, Unit::kMm, kLengthDecimals);
   w.Bool("penetration_flag", r.penetration_flag);
   w.Number("sim_time_s", r.sim_time_s, Unit::kSi, kTimeDecimals);
+  if (r.coverage) w.Number("coverage", *r.coverage, Unit::kSi, 4);
   return w.Finish();
 }
 
@@ -292,6 +297,7 @@ TrialRecord FromJsonLine(const std::string& line, const std::string& file, int l
   r.peak_penetration_m = in.Number("peak_penetration_mm", Unit::kMm);
   r.penetration_flag = in.Bool("penetration_flag");
   r.sim_time_s = in.Number("sim_time_s", Unit::kSi);
+  if (j.contains("coverage")) r.coverage = in.Number("coverage", Unit::kSi);
   return r;
 }
 

@@ -26,6 +26,10 @@ enum class Failure {
   kCrash,                 // the trial's process died (kpam2 run --isolate): signal or exit status in failure_detail
   kRegistrationFailed,    // the method's perception gave no estimate (pose_6dof: ICP did not converge)
   kWrongWayRound,         // a keyed fixture (USB port): the plug ended turned by more than 90° about its axis
+  // Whiteboard wiping (coverage of the strip below the scenario's threshold, or the table hit):
+  kCollisionWithTable,    // the eraser (or the gripper) pressed on the table
+  kNotAlignedWithEdge,    // the pad touched the whole length of the strip but missed a band across it
+  kContactLost,           // the pad did not touch (with the threshold force) part of the strip's length
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument
@@ -64,6 +68,8 @@ struct TrialRecord {
   double peak_penetration_m = 0;  // deepest interpenetration in the trial
   bool penetration_flag = false;  // peak penetration above half the clearance
   double sim_time_s = 0;
+  // Whiteboard wiping: the fraction of the strip's cells the pad pressed on (written only when set).
+  std::optional<double> coverage;
 };
 
 // One line of JSON (no trailing newline), keys in a fixed order, numbers with fixed precision.

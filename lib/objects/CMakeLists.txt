@@ -8,6 +8,7 @@ add_library(kpam2_objects STATIC
   hole.cc
   peg_params_json.cc
   user_mesh.cc
+  eraser.cc
 )
 target_include_directories(kpam2_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(kpam2_objects

@@ -1,0 +1,360 @@
+#include "experiment/wiping_task.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include "common/error.h"
+#include "experiment/task_common.h"
+#include "perception/kinematic_tracker.h"
+#include "robot/kinematics.h"
+#include "sim/robot_io.h"
+
+namespace kpam2::experiment {
+namespace {
+
+constexpr double kForceWindow_s = 0.010;     // force limits are judged on a 10 ms mean
+constexpr double kPayloadId_s = 0.10;        // payload identification at rest before the trial
+constexpr double kJointLimitMargin = 0.005;  // rad
+constexpr double kHoldAfterDone_s = 0.2;
+constexpr double kContactFrameN = 0.5;
+
+double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+}
+
+// Convex hull, counter-clockwise, without collinear points (Andrew's monotone chain); one or two
+// points for degenerate inputs.
+std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  p.erase(std::unique(p.begin(), p.end(), [](const auto& a, const auto& b) { return (a - b).norm() < 1e-9; }), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && Cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && Cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+double SegmentDistance(const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double s = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - q).norm();
+}
+
+// Distance from q to the convex polygon `hull` (0 inside).
+double HullDistance(const Eigen::Vector2d& q, const std::vector<Eigen::Vector2d>& hull) {
+  if (hull.size() == 1) return (q - hull[0]).norm();
+  bool inside = hull.size() >= 3;
+  double d = 1e9;
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
+    if (hull.size() >= 3 && Cross(a, b, q) < 0) inside = false;
+    d = std::min(d, SegmentDistance(q, a, b));
+  }
+  return inside ? 0.0 : d;
+}
+
+}  // namespace
+
+CoverageGrid::CoverageGrid(double length_m, double width_m, double cell_m)
+    : nx_(std::max(1, static_cast<int>(std::lround(length_m / cell_m)))),
+      ny_(std::max(1, static_cast<int>(std::lround(width_m / cell_m)))),
+      cell_m_(cell_m),
+      length_m_(length_m),
+      width_m_(width_m),
+      cells_(static_cast<size_t>(nx_) * ny_, 0) {}
+
+Eigen::Vector2d CoverageGrid::CellCentre(int ix, int iy) const {
+  return Eigen::Vector2d((ix + 0.5) * length_m_ / nx_, -width_m_ + (iy + 0.5) * width_m_ / ny_);
+}
+
+void CoverageGrid::MarkHull(const std::vector<Eigen::Vector2d>& points_B) {
+  if (points_B.empty()) return;
+  const std::vector<Eigen::Vector2d> hull = ConvexHull(points_B);
+  Eigen::Vector2d lo = hull[0], hi = hull[0];
+  for (const auto& q : hull) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  const double grow = 0.5 * cell_m_;
+  const double dx = length_m_ / nx_, dy = width_m_ / ny_;
+  const int ix0 = std::max(0, static_cast<int>(std::floor((lo.x() - grow) / dx)));
+  const int ix1 = std::min(nx_ - 1, static_cast<int>(std::ceil((hi.x() + grow) / dx)));
+  const int iy0 = std::max(0, static_cast<int>(std::floor((lo.y() - grow + width_m_) / dy)));
+  const int iy1 = std::min(ny_ - 1, static_cast<int>(std::ceil((hi.y() + grow + width_m_) / dy)));
+  for (int iy = iy0; iy <= iy1; ++iy) {
+    for (int ix = ix0; ix <= ix1; ++ix) {
+      if (HullDistance(CellCentre(ix, iy), hull) <= grow) cells_[iy * nx_ + ix] = 1;
+    }
+  }
+}
+
+double CoverageGrid::Coverage() const {
+  return static_cast<double>(std::count(cells_.begin(), cells_.end(), 1)) / cells_.size();
+}
+
+double CoverageGrid::LengthCoverage() const {
+  int touched = 0;
+  for (int ix = 0; ix < nx_; ++ix) {
+    bool any = false;
+    for (int iy = 0; iy < ny_ && !any; ++iy) any = marked(ix, iy);
+    touched += any;
+  }
+  return static_cast<double>(touched) / nx_;
+}
+
+PadContact CalcPadContact(const sim::World& world, const std::string& eraser_link, const Isometry3& X_WO,
+                          double pad_thickness_m, const Isometry3& X_WB, const WipingCriteria& c) {
+  PadContact out;
+  const Isometry3 X_BW = X_WB.inverse(), X_OW = X_WO.inverse();
+  const RobotModel& robot = world.robot();
+  for (const sim::Contact& k : world.Contacts()) {
+    const bool a_eraser = k.body_a == eraser_link, b_eraser = k.body_b == eraser_link;
+    const bool a_board = k.body_a == "whiteboard", b_board = k.body_b == "whiteboard";
+    if ((a_eraser && b_board) || (b_eraser && a_board)) {
+      if (k.normal_force_N <= 0) continue;
+      const Vector3 p_B = X_BW * k.p_W;
+      const Vector3 p_O = X_OW * k.p_W;
+      const bool on_surface = std::abs(p_B.z()) <= c.surface_tolerance_m;
+      const bool on_pad = p_O.z() >= -pad_thickness_m - c.surface_tolerance_m;
+      if (on_surface && on_pad) {
+        out.points_B.push_back(p_B.head<2>());
+        out.normal_force_N += k.normal_force_N;
+      }
+      continue;
+    }
+    const bool a_table = k.body_a == "table", b_table = k.body_b == "table";
+    const bool a_robot = robot.HasLink(k.body_a), b_robot = robot.HasLink(k.body_b);
+    if ((a_table && b_robot) || (b_table && a_robot)) out.table_force_N = std::max(out.table_force_N, k.normal_force_N);
+  }
+  return out;
+}
+
+void AccumulateCoverage(const PadContact& contact, const WipingCriteria& c, CoverageGrid* grid) {
+  if (contact.normal_force_N > c.normal_force_N) grid->MarkHull(contact.points_B);
+}
+
+WipingScene BuildWipingScene(sim::World& world, const WipingTrialSetup& s) {
+  WipingScene scene;
+  world.AddBody(TableBody());
+  scene.board_body = world.AddBody(FromInstance(*s.board, s.X_WB));
+  scene.eraser_body = world.AddBody(FromInstance(*s.eraser, Isometry3(Eigen::Translation3d(0, 1.5, 1.0))));
+  world.AttachBody(scene.eraser_body, ArmFrames{}.tool_link, s.X_GO);
+  return scene;
+}
+
+namespace {
+
+// Joint configuration with K (at X_GK in G) at X_WK, from the arm's usual seed; nullopt if none.
+std::optional<VectorX> StartConfiguration(const RobotModel& robot, const Isometry3& X_GK, const Isometry3& X_WK,
+                                          const VectorX* seed_in) {
+  VectorX seed = VectorX::Zero(robot.num_positions());
+  if (seed_in) {
+    seed = *seed_in;
+  } else {
+    seed[1] = 0.5;
+    seed[3] = -1.6;
+    seed[5] = 1.0;
+    seed[0] = std::atan2(X_WK.translation().y(), X_WK.translation().x());
+  }
+  const IkResult ik =
+      SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK, X_WK, seed, 400);
+  if (!ik.converged) return std::nullopt;
+  return ik.q;
+}
+
+}  // namespace
+
+WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s, Agent& agent, const FrameHook& hook) {
+  KPAM2_DEMAND(s.eraser && s.board, "wiping setup without objects");
+  WipingOutcome out;
+  using Clock = std::chrono::steady_clock;
+  const auto trial_start = Clock::now();
+  sim::World world(robot, Isometry3::Identity(), s.sim);
+  const WipingScene scene = BuildWipingScene(world, s);
+  const RobotModel& mw = world.robot();
+  const int tool = mw.LinkIndex(ArmFrames{}.tool_link);
+  const int eraser_link = mw.LinkIndex(s.eraser->name);
+  const int sensor = world.sensor_link();
+  const double dt = s.sim.time_step_s;
+  const double pad_thickness = s.eraser->parameters.at("pad_thickness_m");
+  (void)scene;
+
+  // Start: the perceived pad over the middle of the perceived strip's start, pad down.
+  Isometry3 X_BK_start = Isometry3::Identity();
+  X_BK_start.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  X_BK_start.translation() = Vector3(0, -0.5 * s.criteria.strip_width_m, s.approach_height_m);
+  const Isometry3 X_WK_start = s.X_WB_est * X_BK_start;
+  Isometry3 X_GK_est = s.X_GK_est;
+  std::optional<VectorX> q0 = StartConfiguration(robot, X_GK_est, X_WK_start, nullptr);
+  if (!q0) {
+    out.failure = Failure::kJointLimit;
+    out.detail = "no start configuration within the joint limits";
+    return out;
+  }
+  world.SetRobotState(*q0, VectorX::Zero(robot.num_positions()));
+  if (s.estimate_grasped) {
+    const Isometry3 X_WG = CalcLinkPoses(robot, Isometry3::Identity(), *q0)[robot.LinkIndex(ArmFrames{}.tool_link)];
+    out.estimate = s.estimate_grasped(world, eraser_link, X_WG, X_GK_est);
+    if (!out.estimate->ok) {
+      out.failure = Failure::kRegistrationFailed;
+      out.detail = out.estimate->detail;
+      return out;
+    }
+    X_GK_est = out.estimate->X_GK;
+    q0 = StartConfiguration(robot, X_GK_est, X_WK_start, &*q0);
+    if (!q0) {
+      out.failure = Failure::kJointLimit;
+      out.detail = "no start configuration within the joint limits for the estimate";
+      return out;
+    }
+    world.SetRobotState(*q0, VectorX::Zero(robot.num_positions()));
+  }
+  out.X_GK_used = X_GK_est;
+  if (hook) hook(world, "first");
+
+  // Payload identification at rest (as in the peg task): the controller's model never sees the
+  // true eraser.
+  const int n = robot.num_positions();
+  world.SetJointModes(std::vector<JointMode>(n, JointMode::kPosition));
+  world.SetJointCommand(*q0);
+  std::mt19937_64 sensor_rng(s.sensor_seed);
+  FtSensorState sensor_state;
+  Vector6 F_sum = Vector6::Zero();
+  int f_count = 0;
+  try {
+    for (double t = 0; t < kPayloadId_s; t += dt) {
+      world.Step();
+      F_sum += MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      ++f_count;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.failure = Failure::kSimDiverged;
+    out.detail = e.what();
+    return out;
+  }
+  const RobotModel controller_model = IdentifyPayload(robot, *q0, F_sum / f_count, X_GK_est, -s.sim.gravity_W.z());
+
+  const KinematicKeypointTracker perception(tool, sensor, "pad_center", X_GK_est, {{"board_edge", s.X_WB_est}});
+  const TorqueController controller(s.controller);
+  const AttachedFrame K{tool, X_GK_est};
+  const Isometry3 X_NW = s.X_WB_est.inverse();
+  const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
+  const std::vector<int> arm = robot.ChainPositions(tool);
+  CoverageGrid grid(s.criteria.strip_length_m, s.criteria.strip_width_m, s.criteria.cell_m);
+
+  std::deque<double> window;
+  double window_sum = 0;
+  const size_t window_n = std::max<size_t>(1, static_cast<size_t>(std::lround(kForceWindow_s / dt)));
+  double done_at = -1;
+  const double t_start = world.time_s();
+  bool contact_seen = false;
+  double next_frame_s = 0;
+  double table_force = 0;
+  try {
+    while (world.time_s() - t_start < s.time_limit_s) {
+      SensorReadings r;
+      r.time_s = world.time_s() - t_start;
+      r.robot = sim::MeasureRobotState(world);
+      r.F_S_S = MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      const PerceivedKeypoints p = perception.Calc(robot, r);
+      AgentInput in;
+      in.time_s = r.time_s;
+      in.dt_s = dt;
+      for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
+      in.F_K_K = p.F_K_K;
+      const AgentOutput a = agent.Step(in);
+      out.last_phase = a.phase;
+      RobotState rc = r.robot;
+      rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
+      sim::ApplyJointCommand(world, controller.Calc(controller_model, rc, K, ToWorld(s.X_WB_est, a.command_N), dt), *q0);
+      const auto step_start = Clock::now();
+      world.Step();
+      out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
+      ++out.steps;
+      if (s.on_step) s.on_step(world, StepRecord{r.time_s, &in, &a, r.F_S_S});
+
+      // What the physics did this step: the pad's contact on the board marks the strip.
+      const PadContact pc =
+          CalcPadContact(world, s.eraser->name, world.CalcLinkPoseFromSim(eraser_link), pad_thickness, s.X_WB, s.criteria);
+      AccumulateCoverage(pc, s.criteria, &grid);
+      table_force = std::max(table_force, pc.table_force_N);
+      const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
+      window.push_back(contact_N);
+      window_sum += contact_N;
+      if (window.size() > window_n) {
+        window_sum -= window.front();
+        window.pop_front();
+      }
+      out.peak_force_N = std::max(out.peak_force_N, window_sum / window.size());
+      if (hook) {
+        if (!contact_seen && contact_N > kContactFrameN) {
+          contact_seen = true;
+          hook(world, "contact");
+        }
+        if (s.frame_period_s > 0 && world.time_s() - t_start >= next_frame_s) {
+          next_frame_s += s.frame_period_s;
+          hook(world, "frame");
+        }
+      }
+      out.peak_penetration_m = std::max(out.peak_penetration_m, world.last_max_penetration_m());
+      if (out.peak_force_N > s.force_limit_N) {
+        out.failure = Failure::kForceLimit;
+        break;
+      }
+      if (table_force > s.criteria.table_force_N) {
+        out.failure = Failure::kCollisionWithTable;
+        break;
+      }
+      const VectorX q = world.q();
+      bool at_limit = false;
+      for (int i : arm) at_limit |= q[i] < q_lo[i] + kJointLimitMargin || q[i] > q_hi[i] - kJointLimitMargin;
+      if (at_limit) {
+        out.failure = Failure::kJointLimit;
+        break;
+      }
+      if (a.done && done_at < 0) done_at = world.time_s();
+      if (done_at >= 0 && world.time_s() - done_at > kHoldAfterDone_s) break;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.failure = Failure::kSimDiverged;
+    out.detail = std::string(sim::ToString(e.reason())) + ": " + e.what();
+  }
+  out.sim_time_s = world.time_s() - t_start;
+  out.trial_wall_s = std::chrono::duration<double>(Clock::now() - trial_start).count();
+  out.coverage = grid.Coverage();
+  out.length_coverage = grid.LengthCoverage();
+  if (out.failure == Failure::kSimDiverged) return out;
+  if (hook) hook(world, "last");
+
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "coverage %.3f (threshold %.3f), along the strip %.3f", out.coverage,
+                s.criteria.coverage_threshold, out.length_coverage);
+  const std::string measured = buf;
+  if (out.failure == Failure::kNone && out.coverage >= s.criteria.coverage_threshold) {
+    out.success = true;
+    return out;
+  }
+  if (out.failure == Failure::kNone) {
+    out.failure = out.length_coverage < s.criteria.coverage_threshold ? Failure::kContactLost : Failure::kNotAlignedWithEdge;
+    out.detail = measured + (done_at < 0 ? "; time limit reached" : "");
+  } else if (out.detail.empty()) {
+    if (out.failure == Failure::kCollisionWithTable) {
+      std::snprintf(buf, sizeof buf, "table contact %.1f N; ", table_force);
+      out.detail = buf + measured;
+    } else {
+      out.detail = measured;
+    }
+  }
+  return out;
+}
+
+}  // namespace kpam2::experiment
