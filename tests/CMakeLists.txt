@@ -32,7 +32,8 @@ add_subdirectory(render)
 add_subdirectory(objects)
 add_subdirectory(experiment)
 
-add_executable(experiment_test experiment/peg_hole_task_test.cc experiment/usb_port_test.cc experiment/runner_test.cc)
+add_executable(experiment_test experiment/peg_hole_task_test.cc experiment/usb_port_test.cc experiment/runner_test.cc
+  experiment/wiping_test.cc)
 target_link_libraries(experiment_test PRIVATE kpam2_experiment opencv_videoio GTest::gtest_main)
 gtest_discover_tests(experiment_test DISCOVERY_TIMEOUT 60)
 add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -53,6 +53,20 @@ AgentOutput WipingAgent::Command(const Isometry3& X_NK_ref, const Vector6& F_ff,
   return out;
 }
 
+void WipingAgent::Admit(const Vector3& tau_contact_N, double dt, bool yaw) {
+  tau_filt_N_ += std::min(1.0, dt / p_.torque_filter_s) * (tau_contact_N - tau_filt_N_);
+  Vector3 w = Vector3::Zero();
+  for (int i = 0; i < (yaw ? 3 : 2); ++i) {
+    const double tau = tau_filt_N_[i];
+    w[i] = p_.adm_gain * std::copysign(std::max(0.0, std::abs(tau) - p_.adm_deadband_Nm), tau);
+  }
+  if (w.norm() > 0) R_adm_ = Eigen::AngleAxisd(w.norm() * dt, w.normalized()).toRotationMatrix() * R_adm_;
+  const Eigen::AngleAxisd dev(R_adm_ * PadDown().transpose());
+  if (dev.angle() > p_.adm_max_dev_rad) {
+    R_adm_ = Eigen::AngleAxisd(p_.adm_max_dev_rad, dev.axis()).toRotationMatrix() * PadDown();
+  }
+}
+
 AgentOutput WipingAgent::Step(const AgentInput& in) { return p_.force_feedback ? StepClosed(in) : StepOpen(in); }
 
 AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
@@ -66,6 +80,7 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
   }
   const double elapsed = t - phase_start_s_;
   f_contact_N_ = X_NK.linear() * Linear(in.F_K_K) - f_rest_N_;
+  const Vector3 tau_contact_N = X_NK.linear() * (Angular(in.F_K_K) - tau_rest_K_);
   const Vector6 stiff = Gains(p_.stiff_rot, p_.stiff_trans), damp = Gains(p_.damp_rot, p_.damp_trans);
   const Vector6 zero = Vector6::Zero();
   // In contact: soft about the pad's tangent axes, stiff about its normal and in translation;
@@ -87,6 +102,7 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
     case Phase::kTare: {
       const double w = 1.0 / (++tare_samples_);
       f_rest_N_ += w * (X_NK.linear() * Linear(in.F_K_K) - f_rest_N_);
+      tau_rest_K_ += w * (Angular(in.F_K_K) - tau_rest_K_);
       if (elapsed >= p_.tare_s) Enter(Phase::kMove, t, X_NK);
       return Command(X_NK_ref_, zero, stiff, damp, zero);
     }
@@ -103,6 +119,8 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
       X_NK_ref_.translation().z() = std::min(X_NK_ref_.translation().z(), p.z() + 0.002) - speed * in.dt_s;
       if (f_contact_N_.z() > p_.contact_force_N) {
         correction_N_ = 0;
+        R_adm_ = PadDown();
+        tau_filt_N_ = Vector3::Zero();
         Enter(Phase::kPress, t, X_NK);
       } else if (p.z() < -p_.max_free_depth_m) {
         Enter(Phase::kLift, t, X_NK);  // nothing where the surface was perceived
@@ -111,7 +129,8 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
     }
     case Phase::kPress: {
       const double ramp = std::min(1.0, elapsed / p_.press_ramp_s);
-      X_NK_ref_.linear() = PadDown();
+      Admit(tau_contact_N, in.dt_s, false);
+      X_NK_ref_.linear() = R_adm_;
       X_NK_ref_.translation() = Vector3(X_NK_start_.translation().x(), X_NK_start_.translation().y(), p.z());
       Vector6 K = contact_stiff, D = contact_damp;
       K[5] = 0;
@@ -122,8 +141,11 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
     }
     case Phase::kRegister: {
       // Towards the frame under a light force until the pad stops against it.
+      Admit(tau_contact_N, in.dt_s, true);
+      X_NK_ref_.linear() = R_adm_;
       X_NK_ref_.translation() = Vector3(X_NK_ref_.translation().x(), p.y(), p.z());
       Vector6 K = contact_stiff, D = contact_damp;
+      K[2] = p_.yaw_rot;
       K[4] = K[5] = 0;
       D[4] = D[5] = p_.force_axis_damping;
       const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, p_.lateral_force_N, normal_push(1.0)));
@@ -140,8 +162,11 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
     case Phase::kWipe: {
       wipe_x_m_ = std::min(p_.strip_length_m, wipe_x_m_ + p_.wipe_speed_mps * in.dt_s);
       const bool moving = wipe_x_m_ < p_.strip_length_m;
+      Admit(tau_contact_N, in.dt_s, true);
+      X_NK_ref_.linear() = R_adm_;
       X_NK_ref_.translation() = Vector3(wipe_x_m_, p.y(), p.z());
       Vector6 K = contact_stiff, D = contact_damp;
+      K[2] = p_.yaw_rot;
       K[4] = K[5] = 0;
       D[4] = D[5] = p_.force_axis_damping;
       const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, p_.lateral_force_N, normal_push(1.0)));

@@ -11,9 +11,10 @@
 // the frame; descend until the pad's normal contact force exceeds contact_force_N; then regulate
 // the normal force to press_force_N (zero stiffness along N z, the measured normal force fed back
 // through an integral term on the feed-forward), compliant in rotation about the pad's tangent
-// axes so that the pad lies flat; push the pad towards the frame with lateral_force_N (zero
-// stiffness along N y) until it stops against it; wipe along N x to the strip's end keeping both
-// forces; lift off.
+// axes so that the pad lies flat (a rotational admittance on the contact torque at K); push the
+// pad towards the frame with lateral_force_N (zero stiffness along N y) until it stops against it,
+// the admittance now also about the pad's normal so that its side lies along the frame; wipe along
+// N x to the strip's end keeping both forces; lift off.
 //
 // Open loop (force_feedback = false): the same phases by the clock with the same gains, reading
 // only the time and K's pose at its first step, never the wrench: the pad is commanded to the
@@ -57,7 +58,15 @@ struct WipingAgentParams {
   // stiff; in contact: soft about the pad's tangent axes (N x, N y), yaw stiff.
   double stiff_rot = 50, stiff_trans = 3000;
   double damp_rot = 3, damp_trans = 120;
-  double tangent_rot = 0.3, tangent_damp_rot = 0.08;
+  double tangent_rot = 2.0, tangent_damp_rot = 0.1;
+  double yaw_rot = 2.0;                // closed loop against the frame: about the pad's normal (N·m/rad)
+  // Closed loop in contact: the reference orientation turns about the tangent axes with the
+  // measured contact torque at K (a rotational admittance), until the pressure centre is at the
+  // pad's centre — the pad lies flat.
+  double adm_gain = 5.0;               // rad/(N·m·s)
+  double adm_deadband_Nm = 0.002;      // (N·m)
+  double adm_max_dev_rad = 8.0 * M_PI / 180;  // from pad-down in N (rad)
+  double torque_filter_s = 0.02;       // low-pass of the contact torque (s)
   double force_axis_damping = 150;     // along a force-controlled axis (N·s/m)
 };
 
@@ -78,6 +87,9 @@ class WipingAgent final : public Agent {
   void Enter(Phase phase, double t, const Isometry3& X_NK);
   AgentOutput StepClosed(const AgentInput& in);
   AgentOutput StepOpen(const AgentInput& in);
+  // Turns R_adm_ with the contact torque about N x and N y, and about N z when `yaw` (the pad's
+  // side against the frame: the frame's push aligns it).
+  void Admit(const Vector3& tau_contact_N, double dt, bool yaw);
 
   WipingAgentParams p_;
   Phase phase_ = Phase::kTare;
@@ -89,6 +101,9 @@ class WipingAgent final : public Agent {
   int tare_samples_ = 0;
   Vector3 f_rest_N_ = Vector3::Zero();
   Vector3 f_contact_N_ = Vector3::Zero();
+  Vector3 tau_rest_K_ = Vector3::Zero();          // torque at K at rest (gravity, bias), in K
+  Vector3 tau_filt_N_ = Vector3::Zero();          // filtered contact torque at K, in N
+  Matrix3 R_adm_ = Matrix3::Identity();           // admitted orientation of K in N
   double correction_N_ = 0;                       // integral term on the normal force
   double wipe_x_m_ = 0;                           // the reference's progress along the strip
   std::deque<std::pair<double, double>> track_;   // (time, K's y) while registering

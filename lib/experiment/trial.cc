@@ -198,8 +198,8 @@ Isometry3 BoardPose(const Scenario& s, const TrialDraws& d) {
 
 TrialRecord RunOneWipingTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot,
                               const std::string& method, const PoseKeypointEstimator* estimator, const TrialDraws& d,
-                              const FrameHook& hook, const InjectedFault* fault, double frame_period_s,
-                              double* physics_s) {
+                              const FrameHook& hook, const InjectedFault* fault, const std::string& log_path,
+                              int log_every, double frame_period_s, double* physics_s) {
   TrialRecord r = DrawnRecord(s, inst, method, d);
   WipingTrialSetup setup;
   setup.eraser = &inst.peg;
@@ -222,6 +222,11 @@ TrialRecord RunOneWipingTrial(const Scenario& s, const InstancePair& inst, const
   setup.sim = s.sim;
   setup.sensor_seed = d.sensor_seed;
   setup.frame_period_s = hook ? frame_period_s : 0;
+  std::shared_ptr<TrialLog> log;  // the true_ columns: the pad relative to the board frame
+  if (!log_path.empty()) {
+    log = std::make_shared<TrialLog>(log_path, setup.X_WB, inst.peg.keypoints.at("pad_center"), inst.peg.name, log_every);
+    setup.on_step = [log](const sim::World& world, const StepRecord& step) { log->Row(world, step); };
+  }
   // The pad's half-width the method knows: the keypoint methods detect the pad's sides (the
   // detection's position noise, its own stream); the pose baseline has its template's.
   Rng width_rng(TrialSeed(d.seed, 2));
@@ -296,7 +301,8 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
                         const InjectedFault* fault, const std::string& log_path, int log_every,
                         double frame_period_s, double* physics_s) {
   if (s.task == "wiping") {
-    return RunOneWipingTrial(s, inst, robot, method, estimator, d, hook, fault, frame_period_s, physics_s);
+    return RunOneWipingTrial(s, inst, robot, method, estimator, d, hook, fault, log_path, log_every, frame_period_s,
+                             physics_s);
   }
   TrialRecord r = DrawnRecord(s, inst, method, d);
 

@@ -332,6 +332,7 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
   out.trial_wall_s = std::chrono::duration<double>(Clock::now() - trial_start).count();
   out.coverage = grid.Coverage();
   out.length_coverage = grid.LengthCoverage();
+  out.grid = grid;
   if (out.failure == Failure::kSimDiverged) return out;
   if (hook) hook(world, "last");
 

@@ -97,6 +97,7 @@ struct WipingOutcome {
   std::string detail;
   double coverage = 0;
   double length_coverage = 0;
+  std::optional<CoverageGrid> grid;  // the strip's marked cells at the end
   double peak_force_N = 0;
   double peak_penetration_m = 0;
   double sim_time_s = 0;
