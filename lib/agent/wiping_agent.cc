@@ -160,7 +160,8 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
       return Command(X_NK_ref_, F, K, D, zero);
     }
     case Phase::kWipe: {
-      wipe_x_m_ = std::min(p_.strip_length_m, wipe_x_m_ + p_.wipe_speed_mps * in.dt_s);
+      const double speed = p_.wipe_speed_mps * std::min(1.0, elapsed / p_.wipe_ramp_s);
+      wipe_x_m_ = std::min(p_.strip_length_m, wipe_x_m_ + speed * in.dt_s);
       const bool moving = wipe_x_m_ < p_.strip_length_m;
       Admit(tau_contact_N, in.dt_s, true);
       X_NK_ref_.linear() = R_adm_;
@@ -170,7 +171,7 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
       K[4] = K[5] = 0;
       D[4] = D[5] = p_.force_axis_damping;
       const Vector6 F = Spatial(Vector3::Zero(), Vector3(0, p_.lateral_force_N, normal_push(1.0)));
-      const Vector6 V = Spatial(Vector3::Zero(), Vector3(moving ? p_.wipe_speed_mps : 0.0, 0, 0));
+      const Vector6 V = Spatial(Vector3::Zero(), Vector3(moving ? speed : 0.0, 0, 0));
       if (!moving && p.x() > p_.strip_length_m - 0.002) Enter(Phase::kLift, t, X_NK);
       return Command(X_NK_ref_, F, K, D, V);
     }
@@ -213,7 +214,7 @@ AgentOutput WipingAgent::StepOpen(const AgentInput& in) {
   const double t_register = t_press + p_.press_ramp_s + p_.press_settle_s;
   const double register_time = p_.start_gap_m / (p_.lateral_force_N / p_.force_axis_damping);
   const double t_wipe = t_register + register_time;
-  const double t_lift = t_wipe + p_.strip_length_m / p_.wipe_speed_mps;
+  const double t_lift = t_wipe + p_.strip_length_m / p_.wipe_speed_mps + 0.5 * p_.wipe_ramp_s;
   const double t_done = t_lift + p_.lift_time_s + p_.settle_s;
 
   Isometry3 X_ref = Isometry3::Identity();
@@ -244,8 +245,10 @@ AgentOutput WipingAgent::StepOpen(const AgentInput& in) {
     K = contact_stiff, D = contact_damp;
   } else if (t < t_lift) {
     phase_ = Phase::kWipe;
-    X_ref.translation() = Vector3(p_.wipe_speed_mps * (t - t_wipe), y_wipe, z_press);
-    V = Spatial(Vector3::Zero(), Vector3(p_.wipe_speed_mps, 0, 0));
+    const double tw = t - t_wipe, T = p_.wipe_ramp_s, v = p_.wipe_speed_mps;  // the same speed ramp
+    const double x = tw < T ? 0.5 * v * tw * tw / T : v * (tw - 0.5 * T);
+    X_ref.translation() = Vector3(std::min(x, p_.strip_length_m), y_wipe, z_press);
+    V = Spatial(Vector3::Zero(), Vector3(tw < T ? v * tw / T : v, 0, 0));
     K = contact_stiff, D = contact_damp;
   } else {
     phase_ = t < t_done ? Phase::kLift : Phase::kDone;

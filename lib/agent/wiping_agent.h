@@ -33,7 +33,7 @@ struct WipingAgentParams {
   bool force_feedback = true;          // closed loop; false: the open-loop baseline
   double strip_length_m = 0.25;        // wipe from x = 0 to this (m)
   double pad_half_width_m = 0.02;      // the pad's half-width across the strip, as perceived (m)
-  double start_gap_m = 0.006;          // closed loop: descend with the pad's side this far from the frame (m)
+  double start_gap_m = 0.010;          // descend with the pad's side this far from the perceived frame (m)
   double tare_s = 0.15;                // wrench tare at rest (s)
   double move_time_s = 0.8;            // to above the strip's start (s)
   double approach_speed_mps = 0.02;    // descent far from the perceived surface (m/s)
@@ -50,7 +50,8 @@ struct WipingAgentParams {
   double register_max_s = 1.5;         // register at most this long (s)
   double register_stall_s = 0.15;      // stopped: moved less than register_stall_m over this (s)
   double register_stall_m = 0.0003;    // (m)
-  double wipe_speed_mps = 0.05;        // along the strip (m/s)
+  double wipe_speed_mps = 0.05;        // along the strip (m/s) …
+  double wipe_ramp_s = 0.5;            //     reached over this (s)
   double lift_m = 0.02;                // lift off at the end (m)
   double lift_time_s = 0.5;            // (s)
   double settle_s = 0.2;               // hold after lifting, then done (s)
@@ -58,7 +59,7 @@ struct WipingAgentParams {
   // stiff; in contact: soft about the pad's tangent axes (N x, N y), yaw stiff.
   double stiff_rot = 50, stiff_trans = 3000;
   double damp_rot = 3, damp_trans = 120;
-  double tangent_rot = 2.0, tangent_damp_rot = 0.1;
+  double tangent_rot = 1.0, tangent_damp_rot = 0.3;
   double yaw_rot = 2.0;                // closed loop against the frame: about the pad's normal (N·m/rad)
   // Closed loop in contact: the reference orientation turns about the tangent axes with the
   // measured contact torque at K (a rotational admittance), until the pressure centre is at the

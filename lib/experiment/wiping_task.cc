@@ -19,6 +19,7 @@ constexpr double kPayloadId_s = 0.10;        // payload identification at rest b
 constexpr double kJointLimitMargin = 0.005;  // rad
 constexpr double kHoldAfterDone_s = 0.2;
 constexpr double kContactFrameN = 0.5;
+constexpr double kUpwardNormal = 0.9;  // |n · z_B| above this: the board supports the eraser from below
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
@@ -121,6 +122,7 @@ PadContact CalcPadContact(const sim::World& world, const std::string& eraser_lin
     const bool a_board = k.body_a == "whiteboard", b_board = k.body_b == "whiteboard";
     if ((a_eraser && b_board) || (b_eraser && a_board)) {
       if (k.normal_force_N <= 0) continue;
+      if (std::abs(X_BW.linear().col(2).dot(k.n_W)) > kUpwardNormal) out.support_force_N += k.normal_force_N;
       const Vector3 p_B = X_BW * k.p_W;
       const Vector3 p_O = X_OW * k.p_W;
       const bool on_surface = std::abs(p_B.z()) <= c.surface_tolerance_m;
@@ -128,6 +130,7 @@ PadContact CalcPadContact(const sim::World& world, const std::string& eraser_lin
       if (on_surface && on_pad) {
         out.points_B.push_back(p_B.head<2>());
         out.normal_force_N += k.normal_force_N;
+        out.in_strip |= p_B.x() >= 0 && p_B.x() <= c.strip_length_m && p_B.y() >= -c.strip_width_m && p_B.y() <= 0;
       }
       continue;
     }
@@ -259,6 +262,7 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
   bool contact_seen = false;
   double next_frame_s = 0;
   double table_force = 0;
+  long pressed_steps = 0, pressed_strip_steps = 0;  // the board pressing the eraser up; on the strip
   try {
     while (world.time_s() - t_start < s.time_limit_s) {
       SensorReadings r;
@@ -286,6 +290,8 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
       const PadContact pc =
           CalcPadContact(world, s.eraser->name, world.CalcLinkPoseFromSim(eraser_link), pad_thickness, s.X_WB, s.criteria);
       AccumulateCoverage(pc, s.criteria, &grid);
+      pressed_steps += pc.support_force_N > s.criteria.normal_force_N;
+      pressed_strip_steps += pc.normal_force_N > s.criteria.normal_force_N && pc.in_strip;
       table_force = std::max(table_force, pc.table_force_N);
       const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
       window.push_back(contact_N);
@@ -345,8 +351,14 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
     return out;
   }
   if (out.failure == Failure::kNone) {
-    out.failure = out.length_coverage < s.criteria.coverage_threshold ? Failure::kContactLost : Failure::kNotAlignedWithEdge;
-    out.detail = measured + (done_at < 0 ? "; time limit reached" : "");
+    // Missed a band across the strip, or pressed mostly off it (on the frame's top, beside the
+    // strip): not aligned; otherwise the pad was off the board for part of the way: contact lost.
+    const bool off_strip = pressed_steps > 0 && pressed_strip_steps < 0.5 * pressed_steps;
+    out.failure = out.length_coverage >= s.criteria.coverage_threshold || off_strip ? Failure::kNotAlignedWithEdge
+                                                                                   : Failure::kContactLost;
+    std::snprintf(buf, sizeof buf, "; pressed on the board %.2f s, on the strip %.2f s", pressed_steps * dt,
+                  pressed_strip_steps * dt);
+    out.detail = measured + buf + (done_at < 0 ? "; time limit reached" : "");
   } else if (out.detail.empty()) {
     if (out.failure == Failure::kCollisionWithTable) {
       std::snprintf(buf, sizeof buf, "table contact %.1f N; ", table_force);

@@ -7,8 +7,9 @@
 // the strip's cells inside the convex hull of those points (grown by half a cell) are marked.
 // Coverage = marked cells / strip cells. Failures: the eraser or the gripper pressing on the table
 // (collision_with_table), the 10 ms mean contact force above the limit (force_limit), and, for a
-// coverage below the threshold, contact_lost when part of the strip's length was never pressed on,
-// else not_aligned_with_edge (the whole length was, but a band across it was missed).
+// coverage below the threshold, not_aligned_with_edge when the whole length was pressed on but a
+// band across it was missed, or when the pad pressed on the board mostly off the strip (on the
+// frame's top, beside the strip); else contact_lost (the pad was off the board for part of the way).
 #pragma once
 
 #include <functional>
@@ -63,7 +64,9 @@ struct WipingCriteria {
 // force of any tool-side contact with the table.
 struct PadContact {
   std::vector<Eigen::Vector2d> points_B;
-  double normal_force_N = 0;
+  double normal_force_N = 0;   // of those points
+  bool in_strip = false;       // one of them inside the strip
+  double support_force_N = 0;  // every eraser–board contact with a normal along B's z (surface, frame top)
   double table_force_N = 0;
 };
 PadContact CalcPadContact(const sim::World& world, const std::string& eraser_link, const Isometry3& X_WO_eraser,
