@@ -4,6 +4,7 @@ add_executable(objects_test
   hole_test.cc
   json_test.cc
   user_mesh_test.cc
+  eraser_test.cc
 )
 target_link_libraries(objects_test PRIVATE kpam2_objects kpam2_render GTest::gtest_main)
 include(GoogleTest)
