@@ -579,6 +579,15 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   bool hole_clean = errors.size() == errors_before_hole;
   ReadWiping(r, root, s.task, &s.wiping);
   ReadMethods(r, root, &s.methods);
+  if (s.task == "wiping" && !(root.contains("pose_6dof") && root.at("pose_6dof").is_object() &&
+                              root.at("pose_6dof").contains("template"))) {
+    for (const MethodSpec& m : s.methods) {
+      if (m.name == "pose_6dof") {
+        r.Error("/pose_6dof/template", "expected a catalog eraser as the pose baseline's template (the default, \"" +
+                                           s.pose_6dof.template_catalog + "\", is a peg)");
+      }
+    }
+  }
   r.Number(root, "", "time_limit_s", Unit::kSi, kTimeLimitS, &s.time_limit_s);
   r.Number(root, "", "success_depth_mm", Unit::kMm, kSuccessDepthMm, &s.success_depth_m);
   r.Number(root, "", "force_limit_N", Unit::kSi, kForceLimitN, &s.force_limit_N);

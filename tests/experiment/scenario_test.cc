@@ -526,5 +526,84 @@ TEST_F(ScenarioTest, AcceptsAndIgnoresTheKpam2Block) {
   EXPECT_EQ(ScenarioHash(s), ScenarioHash(LoadScenario(WriteScenario(Minimal(), "scenarios/m.json"), objects())));
 }
 
+// ---- The wiping task's keys (issue 7) ----
+
+class WipingScenarioTest : public ScenarioTest {
+ protected:
+  void SetUp() override {
+    ScenarioTest::SetUp();
+    Write("objects/erasers/eraser_a.json",
+          R"({"name": "eraser_a", "params": {"length_mm": 100, "width_mm": 40, "pad_thickness_mm": 8,
+              "body_height_mm": 30, "handle": "none"}, "notes": "test eraser"})");
+    Write("objects/erasers/eraser_too_low.json",
+          R"({"name": "eraser_too_low", "params": {"length_mm": 100, "width_mm": 40, "pad_thickness_mm": 5,
+              "body_height_mm": 10, "handle": "none"}, "notes": "fingers would reach the board"})");
+  }
+  static json Wiping() {
+    return json::parse(R"({"name": "w", "task": "wiping", "instances": [{"catalog": "eraser_a", "tuned_on": true}],
+                           "methods": [{"name": "closed_loop", "trials": 2}, {"name": "pose_6dof", "trials": 2}],
+                           "pose_6dof": {"template": "eraser_a"}})");
+  }
+  // The InputError of loading Wiping() with `patch` merged in.
+  InputError ErrorOf(const std::string& patch) const {
+    json j = Wiping();
+    j.merge_patch(json::parse(patch));
+    try {
+      LoadScenario(WriteScenario(j), objects());
+    } catch (const InputError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "no error for " << patch;
+    return InputError("", "", "");
+  }
+};
+
+TEST_F(WipingScenarioTest, ReadsTheWipingBlockInSiUnitsWithDefaults) {
+  json j = Wiping();
+  j["wiping"] = json::parse(R"({"strip_length_mm": 200, "strip_width_mm": 25, "coverage_threshold": 0.85,
+                                 "rim_height_mm": 5, "press_force_N": 3})");
+  const Scenario s = LoadScenario(WriteScenario(j), objects());
+  EXPECT_EQ(s.task, "wiping");
+  EXPECT_EQ(CatalogDir("wiping"), "erasers");
+  EXPECT_DOUBLE_EQ(s.wiping.strip_length_m, 0.200);
+  EXPECT_DOUBLE_EQ(s.wiping.strip_width_m, 0.025);
+  EXPECT_DOUBLE_EQ(s.wiping.coverage_threshold, 0.85);
+  EXPECT_DOUBLE_EQ(s.wiping.rim_height_m, 0.005);
+  EXPECT_DOUBLE_EQ(s.wiping.press_force_N, 3.0);
+  EXPECT_DOUBLE_EQ(s.wiping.cell_m, WipingSpec{}.cell_m);  // default
+  ASSERT_EQ(s.instances.size(), 1u);
+  EXPECT_TRUE(s.instances[0].tuned_on);
+  // Resolved and loaded again: the same, hash included; the block is written for wiping only.
+  const std::string resolved = ResolvedScenarioJson(s);
+  const Scenario b = LoadScenario(Write("results/run/scenario.json", resolved), objects());
+  EXPECT_DOUBLE_EQ(b.wiping.strip_width_m, 0.025);
+  EXPECT_EQ(ScenarioHash(s), ScenarioHash(b));
+  EXPECT_TRUE(json::parse(resolved).contains("wiping"));
+  EXPECT_FALSE(json::parse(ResolvedScenarioJson(LoadScenario(WriteScenario(Minimal()), objects()))).contains("wiping"));
+}
+
+TEST_F(WipingScenarioTest, BadWipingInputNamesItsPointer) {
+  EXPECT_EQ(ErrorOf(R"({"wiping": {"strip_lenght_mm": 200}})").where(), "/wiping/strip_lenght_mm");
+  EXPECT_EQ(ErrorOf(R"({"wiping": {"coverage_threshold": 1.5}})").where(), "/wiping/coverage_threshold");
+  EXPECT_EQ(ErrorOf(R"({"wiping": {"strip_width_mm": 30, "board_depth_mm": 20}})").where(), "/wiping/board_depth_mm");
+  EXPECT_EQ(ErrorOf(R"({"instances": [{"catalog": "eraser_b"}]})").where(), "/instances/0/catalog");
+  const InputError low = ErrorOf(R"({"instances": [{"catalog": "eraser_too_low"}]})");
+  EXPECT_EQ(low.where(), "/instances/0/catalog");
+  EXPECT_NE(std::string(low.what()).find("held by its sides"), std::string::npos) << low.what();
+  EXPECT_EQ(ErrorOf(R"({"pose_6dof": null})").where(), "/pose_6dof/template");  // the default is a peg
+  EXPECT_EQ(ErrorOf(R"({"pose_6dof": {"template": "peg_square_20"}})").where(), "/pose_6dof/template");
+}
+
+TEST_F(WipingScenarioTest, TheWipingBlockBelongsToTheWipingTaskOnly) {
+  json j = Minimal();
+  j["wiping"] = json::parse(R"({"strip_length_mm": 200})");
+  try {
+    LoadScenario(WriteScenario(j), objects());
+    FAIL() << "a wiping block on a peg_hole scenario was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "/wiping");
+  }
+}
+
 }  // namespace
 }  // namespace kpam2::experiment

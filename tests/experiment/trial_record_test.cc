@@ -126,6 +126,21 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
   return s.replace(at, from.size(), to);
 }
 
+TEST(TrialRecord, CoverageIsWrittenOnlyForWipingAndReadBack) {
+  TrialRecord r = SampleRecord();
+  EXPECT_EQ(ToJsonLine(r).find("coverage"), std::string::npos);  // peg tasks: no key, files unchanged
+  r.coverage = 0.87654321;
+  r.success = false;
+  r.failure = Failure::kNotAlignedWithEdge;
+  const std::string line = ToJsonLine(r);
+  EXPECT_NE(line.find("\"coverage\":0.8765"), std::string::npos) << line;
+  const TrialRecord back = FromJsonLine(line, "t.jsonl", 1);
+  ASSERT_TRUE(back.coverage.has_value());
+  EXPECT_DOUBLE_EQ(*back.coverage, 0.8765);
+  EXPECT_EQ(back.failure, Failure::kNotAlignedWithEdge);
+  EXPECT_EQ(ToJsonLine(back), line);
+}
+
 TEST(TrialRecord, MalformedLinesNameFileLineAndField) {
   const std::string good = ToJsonLine(SampleRecord());
   ExpectLineError("{\"id\": ", "line 12", "malformed trial record");
