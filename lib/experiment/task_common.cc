@@ -1,10 +1,37 @@
 #include "experiment/task_common.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
 
 #include "robot/kinematics.h"
+#include "sim/robot_io.h"
 
 namespace kpam2::experiment {
+namespace {
+
+constexpr double kForceWindow_s = 0.010;     // force limits are judged on a 10 ms mean
+constexpr double kPayloadId_s = 0.10;        // payload identification at rest before the trial
+constexpr double kJointLimitMargin = 0.005;  // rad: touching a limit this closely is a failure
+constexpr double kContactFrameN = 0.5;       // the "contact" keyframe: first tool-side contact above this
+
+// IK from the arm's usual seed (elbow bent, facing X_WK) or from `seed`.
+IkResult SolveStart(const RobotModel& robot, const Isometry3& X_GK, const Isometry3& X_WK, const VectorX* seed_q) {
+  VectorX seed = VectorX::Zero(robot.num_positions());
+  if (seed_q) {
+    seed = *seed_q;
+  } else {
+    seed[1] = 0.5;
+    seed[3] = -1.6;
+    seed[5] = 1.0;
+    seed[0] = std::atan2(X_WK.translation().y(), X_WK.translation().x());
+  }
+  return SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK, X_WK, seed,
+                                400);
+}
+
+}  // namespace
 
 sim::BodySpec TableBody() {
   sim::BodySpec table;
@@ -70,5 +97,147 @@ RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vect
   return robot.WithAttachedBody(ArmFrames{}.tool_link, "payload_estimate", Isometry3::Identity(), payload, {}, {});
 }
 
+
+TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Isometry3& X_GK_detected,
+                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link) {
+  TrialStart start;
+  start.X_GK = X_GK_detected;
+  IkResult ik = SolveStart(robot, X_GK_detected, X_WK_start, nullptr);
+  if (!ik.converged) {
+    start.failure = Failure::kJointLimit;
+    start.detail = "no start configuration within the joint limits";
+    return start;
+  }
+  world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
+  start.q = ik.q;
+  if (!estimate_grasped) return start;
+  // The method looks at the held object from here and acts on its own estimate: the start is
+  // solved again so that the estimated keypoint is where the detection was to be.
+  const Isometry3 X_WG = CalcLinkPoses(robot, Isometry3::Identity(), ik.q)[robot.LinkIndex(ArmFrames{}.tool_link)];
+  start.estimate = estimate_grasped(world, object_link, X_WG, X_GK_detected);
+  if (!start.estimate->ok) {
+    start.failure = Failure::kRegistrationFailed;
+    start.detail = start.estimate->detail;
+    return start;
+  }
+  start.X_GK = start.estimate->X_GK;
+  ik = SolveStart(robot, start.X_GK, X_WK_start, &ik.q);
+  if (!ik.converged) {
+    start.failure = Failure::kJointLimit;
+    start.detail = "no start configuration within the joint limits for the estimate";
+    return start;
+  }
+  world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
+  start.q = ik.q;
+  return start;
+}
+
+RobotModel IdentifyPayloadAtRest(sim::World& world, const RobotModel& robot, const VectorX& q,
+                                 const FtSensorParams& sensor, const Isometry3& X_GK, std::mt19937_64& rng,
+                                 FtSensorState& sensor_state) {
+  const double dt = world.params().time_step_s;
+  world.SetJointModes(std::vector<JointMode>(robot.num_positions(), JointMode::kPosition));
+  world.SetJointCommand(q);
+  Vector6 F_sum = Vector6::Zero();
+  int count = 0;
+  for (double t = 0; t < kPayloadId_s; t += dt) {
+    world.Step();
+    F_sum += MeasureWrench(sensor, world.CalcSensorWrench(), dt, rng, sensor_state);
+    ++count;
+  }
+  return IdentifyPayload(robot, q, F_sum / count, X_GK, -world.params().gravity_W.z());
+}
+
+ControlLoopResult RunControlLoop(sim::World& world, const ControlLoop& c, Agent& agent, std::mt19937_64& sensor_rng,
+                                 FtSensorState& sensor_state, const AfterStep& after_step, const FrameHook& hook) {
+  using Clock = std::chrono::steady_clock;
+  ControlLoopResult out;
+  const RobotModel& robot = *c.robot;
+  const double dt = world.params().time_step_s;
+  const TorqueController controller(c.controller);
+  const Isometry3 X_NW = c.X_WN.inverse();
+  const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
+  const std::vector<int> arm = robot.ChainPositions(world.robot().LinkIndex(ArmFrames{}.tool_link));
+  std::deque<double> window;
+  double window_sum = 0;
+  const size_t window_n = std::max<size_t>(1, static_cast<size_t>(std::lround(kForceWindow_s / dt)));
+  double done_at = -1;
+  const double t_start = world.time_s();
+  bool contact_seen = false;
+  double next_frame_s = 0;
+  try {
+    while (world.time_s() - t_start < c.time_limit_s) {
+      SensorReadings r;
+      r.time_s = world.time_s() - t_start;
+      r.robot = sim::MeasureRobotState(world);
+      r.F_S_S = MeasureWrench(c.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      const PerceivedKeypoints p = c.perception->Calc(robot, r);
+      AgentInput in;
+      in.time_s = r.time_s;
+      in.dt_s = dt;
+      for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
+      in.F_K_K = p.F_K_K;
+      const AgentOutput a = agent.Step(in);
+      out.last_phase = a.phase;
+      const KeypointCommand cmd_W = ToWorld(c.X_WN, a.command_N);
+      RobotState rc = r.robot;
+      rc.X_WL = CalcLinkPoses(*c.controller_model, Isometry3::Identity(), rc.q);
+      sim::ApplyJointCommand(world, controller.Calc(*c.controller_model, rc, c.K, cmd_W, dt), c.q_hold);
+      const auto step_start = Clock::now();
+      world.Step();
+      out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
+      ++out.steps;
+      if (c.on_step) c.on_step(world, StepRecord{r.time_s, &in, &a, r.F_S_S});
+
+      // What the physics did this step.
+      // The net contact force on the tool side (held object and gripper), as the wrist sensor sees it.
+      const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
+      window.push_back(contact_N);
+      window_sum += contact_N;
+      if (window.size() > window_n) {
+        window_sum -= window.front();
+        window.pop_front();
+      }
+      out.peak_force_N = std::max(out.peak_force_N, window_sum / window.size());
+      if (hook) {
+        if (!contact_seen && contact_N > kContactFrameN) {
+          contact_seen = true;
+          hook(world, "contact");
+        }
+        if (c.frame_period_s > 0 && world.time_s() - t_start >= next_frame_s) {
+          next_frame_s += c.frame_period_s;
+          hook(world, "frame");
+        }
+      }
+      out.peak_penetration_m = std::max(out.peak_penetration_m, world.last_max_penetration_m());
+      if (out.peak_force_N > c.force_limit_N) {
+        out.failure = Failure::kForceLimit;
+        break;
+      }
+      if (after_step) {
+        const Failure task_failure = after_step(world);
+        if (task_failure != Failure::kNone) {
+          out.failure = task_failure;
+          break;
+        }
+      }
+      const VectorX q = world.q();
+      bool at_limit = false;
+      for (int i : arm) at_limit |= q[i] < q_lo[i] + kJointLimitMargin || q[i] > q_hi[i] - kJointLimitMargin;
+      if (at_limit) {
+        out.failure = Failure::kJointLimit;
+        break;
+      }
+      if (a.done && done_at < 0) done_at = world.time_s();
+      if (done_at >= 0 && world.time_s() - done_at > c.hold_after_done_s) break;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.failure = Failure::kSimDiverged;
+    out.detail = std::string(sim::ToString(e.reason())) + ": " + e.what();
+  }
+  out.done = done_at >= 0;
+  out.sim_time_s = world.time_s() - t_start;
+  return out;
+}
 
 }  // namespace kpam2::experiment

@@ -3,8 +3,17 @@
 // Internal to kpam2_experiment.
 #pragma once
 
+#include <optional>
+#include <random>
+#include <string>
+
+#include "agent/agent.h"
+#include "control/torque_controller.h"
+#include "experiment/peg_hole_task.h"
 #include "objects/object_instance.h"
+#include "perception/kinematic_tracker.h"
 #include "robot/robot_model.h"
+#include "sensing/ft_sensor.h"
 #include "sim/world.h"
 
 namespace kpam2::experiment {
@@ -23,5 +32,64 @@ sim::BodySpec FromInstance(const objects::ObjectInstance& o, const Isometry3& X_
 // perceived keypoint X_GK_est. g: gravity's magnitude (m/s²).
 RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vector6& F_rest_S, const Isometry3& X_GK_est,
                            double g);
+
+// ---- The trial lifecycle's steps, shared by the tasks ----
+
+// The start of a trial: the arm (`robot`, without the held object) at the configuration that puts
+// K (X_GK_detected in G) at X_WK_start; with `estimate_grasped`, the method then looks at the held
+// object (robot link `object_link` of the world) and the start is solved again for its estimate.
+// On failure `failure` is kJointLimit (no configuration) or kRegistrationFailed, with a detail.
+struct TrialStart {
+  Failure failure = Failure::kNone;
+  std::string detail;
+  VectorX q;                                // the start configuration, set in the world
+  Isometry3 X_GK = Isometry3::Identity();   // the keypoint the method acts on, in G
+  std::optional<GraspedEstimate> estimate;  // when there was an estimator
+};
+TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Isometry3& X_GK_detected,
+                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link);
+
+// Payload identification at rest, as a robot integrator does it: the arm held at q (joint position
+// mode) for 0.1 s, the mean wrist reading, and IdentifyPayload with the perceived X_GK. Draws the
+// sensor noise from `rng`. Throws sim::SimulationDiverged.
+RobotModel IdentifyPayloadAtRest(sim::World& world, const RobotModel& robot, const VectorX& q,
+                                 const FtSensorParams& sensor, const Isometry3& X_GK, std::mt19937_64& rng,
+                                 FtSensorState& sensor_state);
+
+// The closed loop of a trial at the world's time step (paper Fig. 5): wrist sensor → perception →
+// re-expressed in N → Agent::Step → back to W → torque controller (eq. 2) → World::Step; then
+// what the physics did: the contact force on the tool side (10 ms mean) against the force limit,
+// the joint limits, the keyframes ("contact", "frame"), and the task's own check `after_step`
+// (returns a failure to stop the trial, kNone to go on). Ends at the time limit, on a failure, or
+// hold_after_done_s after the agent said done.
+struct ControlLoop {
+  const RobotModel* robot = nullptr;             // the controller's arm, without the held object
+  const RobotModel* controller_model = nullptr;  // with the identified payload
+  const KinematicKeypointTracker* perception = nullptr;
+  Isometry3 X_WN = Isometry3::Identity();        // the nominal frame (a perceived keypoint)
+  AttachedFrame K;                               // the keypoint the commands act at
+  TorqueControllerParams controller;
+  VectorX q_hold;                                // the start configuration (joints outside the chain)
+  double time_limit_s = 20;
+  double force_limit_N = 40;
+  double hold_after_done_s = 0.3;
+  FtSensorParams sensor;
+  double frame_period_s = 0;                     // > 0: "frame" keyframes this often
+  std::function<void(const sim::World& world, const StepRecord& step)> on_step;
+};
+struct ControlLoopResult {
+  Failure failure = Failure::kNone;  // kForceLimit, kJointLimit, kSimDiverged or the task's own
+  std::string detail;
+  std::string last_phase;
+  bool done = false;                 // the agent said done
+  double peak_force_N = 0;
+  double peak_penetration_m = 0;
+  double sim_time_s = 0;
+  double physics_wall_s = 0;
+  long steps = 0;
+};
+using AfterStep = std::function<Failure(const sim::World& world)>;
+ControlLoopResult RunControlLoop(sim::World& world, const ControlLoop& loop, Agent& agent, std::mt19937_64& sensor_rng,
+                                 FtSensorState& sensor_state, const AfterStep& after_step, const FrameHook& hook);
 
 }  // namespace kpam2::experiment

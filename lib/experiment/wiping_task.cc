@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
 
 #include "common/error.h"
 #include "experiment/task_common.h"
@@ -14,11 +13,7 @@
 namespace kpam2::experiment {
 namespace {
 
-constexpr double kForceWindow_s = 0.010;     // force limits are judged on a 10 ms mean
-constexpr double kPayloadId_s = 0.10;        // payload identification at rest before the trial
-constexpr double kJointLimitMargin = 0.005;  // rad
-constexpr double kHoldAfterDone_s = 0.2;
-constexpr double kContactFrameN = 0.5;
+constexpr double kHoldAfterDone_s = 0.2;     // the trial ends this long after the agent is done
 constexpr double kUpwardNormal = 0.9;  // |n · z_B| above this: the board supports the eraser from below
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -154,187 +149,83 @@ WipingScene BuildWipingScene(sim::World& world, const WipingTrialSetup& s) {
   return scene;
 }
 
-namespace {
-
-// Joint configuration with K (at X_GK in G) at X_WK, from the arm's usual seed; nullopt if none.
-std::optional<VectorX> StartConfiguration(const RobotModel& robot, const Isometry3& X_GK, const Isometry3& X_WK,
-                                          const VectorX* seed_in) {
-  VectorX seed = VectorX::Zero(robot.num_positions());
-  if (seed_in) {
-    seed = *seed_in;
-  } else {
-    seed[1] = 0.5;
-    seed[3] = -1.6;
-    seed[5] = 1.0;
-    seed[0] = std::atan2(X_WK.translation().y(), X_WK.translation().x());
-  }
-  const IkResult ik =
-      SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK, X_WK, seed, 400);
-  if (!ik.converged) return std::nullopt;
-  return ik.q;
-}
-
-}  // namespace
-
 WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s, Agent& agent, const FrameHook& hook) {
   KPAM2_DEMAND(s.eraser && s.board, "wiping setup without objects");
   WipingOutcome out;
   using Clock = std::chrono::steady_clock;
   const auto trial_start = Clock::now();
   sim::World world(robot, Isometry3::Identity(), s.sim);
-  const WipingScene scene = BuildWipingScene(world, s);
-  const RobotModel& mw = world.robot();
+  BuildWipingScene(world, s);
+  const RobotModel& mw = world.robot();  // with the eraser attached: the physics, not the controller
   const int tool = mw.LinkIndex(ArmFrames{}.tool_link);
   const int eraser_link = mw.LinkIndex(s.eraser->name);
-  const int sensor = world.sensor_link();
-  const double dt = s.sim.time_step_s;
   const double pad_thickness = s.eraser->parameters.at("pad_thickness_m");
-  (void)scene;
 
   // Start: the perceived pad over the middle of the perceived strip's start, pad down.
   Isometry3 X_BK_start = Isometry3::Identity();
   X_BK_start.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
   X_BK_start.translation() = Vector3(0, -0.5 * s.criteria.strip_width_m, s.approach_height_m);
-  const Isometry3 X_WK_start = s.X_WB_est * X_BK_start;
-  Isometry3 X_GK_est = s.X_GK_est;
-  std::optional<VectorX> q0 = StartConfiguration(robot, X_GK_est, X_WK_start, nullptr);
-  if (!q0) {
-    out.failure = Failure::kJointLimit;
-    out.detail = "no start configuration within the joint limits";
+  const TrialStart start = PlaceArmAtStart(world, robot, s.X_GK_est, s.X_WB_est * X_BK_start, s.estimate_grasped, eraser_link);
+  out.X_GK_used = start.X_GK;
+  out.estimate = start.estimate;
+  if (start.failure != Failure::kNone) {
+    out.failure = start.failure;
+    out.detail = start.detail;
     return out;
   }
-  world.SetRobotState(*q0, VectorX::Zero(robot.num_positions()));
-  if (s.estimate_grasped) {
-    const Isometry3 X_WG = CalcLinkPoses(robot, Isometry3::Identity(), *q0)[robot.LinkIndex(ArmFrames{}.tool_link)];
-    out.estimate = s.estimate_grasped(world, eraser_link, X_WG, X_GK_est);
-    if (!out.estimate->ok) {
-      out.failure = Failure::kRegistrationFailed;
-      out.detail = out.estimate->detail;
-      return out;
-    }
-    X_GK_est = out.estimate->X_GK;
-    q0 = StartConfiguration(robot, X_GK_est, X_WK_start, &*q0);
-    if (!q0) {
-      out.failure = Failure::kJointLimit;
-      out.detail = "no start configuration within the joint limits for the estimate";
-      return out;
-    }
-    world.SetRobotState(*q0, VectorX::Zero(robot.num_positions()));
-  }
-  out.X_GK_used = X_GK_est;
   if (hook) hook(world, "first");
 
-  // Payload identification at rest (as in the peg task): the controller's model never sees the
-  // true eraser.
-  const int n = robot.num_positions();
-  world.SetJointModes(std::vector<JointMode>(n, JointMode::kPosition));
-  world.SetJointCommand(*q0);
+  // The controller's model gets the payload identified at rest; it never sees the true eraser.
   std::mt19937_64 sensor_rng(s.sensor_seed);
   FtSensorState sensor_state;
-  Vector6 F_sum = Vector6::Zero();
-  int f_count = 0;
+  std::optional<RobotModel> controller_model;
   try {
-    for (double t = 0; t < kPayloadId_s; t += dt) {
-      world.Step();
-      F_sum += MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
-      ++f_count;
-    }
+    controller_model = IdentifyPayloadAtRest(world, robot, start.q, s.sensor, start.X_GK, sensor_rng, sensor_state);
   } catch (const sim::SimulationDiverged& e) {
     out.failure = Failure::kSimDiverged;
     out.detail = e.what();
     return out;
   }
-  const RobotModel controller_model = IdentifyPayload(robot, *q0, F_sum / f_count, X_GK_est, -s.sim.gravity_W.z());
+  const KinematicKeypointTracker perception(tool, world.sensor_link(), "pad_center", start.X_GK,
+                                            {{"board_edge", s.X_WB_est}});
+  ControlLoop loop;
+  loop.robot = &robot;
+  loop.controller_model = &*controller_model;
+  loop.perception = &perception;
+  loop.X_WN = s.X_WB_est;
+  loop.K = AttachedFrame{tool, start.X_GK};
+  loop.controller = s.controller;
+  loop.q_hold = start.q;
+  loop.time_limit_s = s.time_limit_s;
+  loop.force_limit_N = s.force_limit_N;
+  loop.hold_after_done_s = kHoldAfterDone_s;
+  loop.sensor = s.sensor;
+  loop.frame_period_s = s.frame_period_s;
+  loop.on_step = s.on_step;
 
-  const KinematicKeypointTracker perception(tool, sensor, "pad_center", X_GK_est, {{"board_edge", s.X_WB_est}});
-  const TorqueController controller(s.controller);
-  const AttachedFrame K{tool, X_GK_est};
-  const Isometry3 X_NW = s.X_WB_est.inverse();
-  const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
-  const std::vector<int> arm = robot.ChainPositions(tool);
+  // What the physics did each step: the pad's contact on the board marks the strip; a press on
+  // the table ends the trial.
   CoverageGrid grid(s.criteria.strip_length_m, s.criteria.strip_width_m, s.criteria.cell_m);
-
-  std::deque<double> window;
-  double window_sum = 0;
-  const size_t window_n = std::max<size_t>(1, static_cast<size_t>(std::lround(kForceWindow_s / dt)));
-  double done_at = -1;
-  const double t_start = world.time_s();
-  bool contact_seen = false;
-  double next_frame_s = 0;
   double table_force = 0;
   long pressed_steps = 0, pressed_strip_steps = 0;  // the board pressing the eraser up; on the strip
-  try {
-    while (world.time_s() - t_start < s.time_limit_s) {
-      SensorReadings r;
-      r.time_s = world.time_s() - t_start;
-      r.robot = sim::MeasureRobotState(world);
-      r.F_S_S = MeasureWrench(s.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
-      const PerceivedKeypoints p = perception.Calc(robot, r);
-      AgentInput in;
-      in.time_s = r.time_s;
-      in.dt_s = dt;
-      for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
-      in.F_K_K = p.F_K_K;
-      const AgentOutput a = agent.Step(in);
-      out.last_phase = a.phase;
-      RobotState rc = r.robot;
-      rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
-      sim::ApplyJointCommand(world, controller.Calc(controller_model, rc, K, ToWorld(s.X_WB_est, a.command_N), dt), *q0);
-      const auto step_start = Clock::now();
-      world.Step();
-      out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
-      ++out.steps;
-      if (s.on_step) s.on_step(world, StepRecord{r.time_s, &in, &a, r.F_S_S});
-
-      // What the physics did this step: the pad's contact on the board marks the strip.
-      const PadContact pc =
-          CalcPadContact(world, s.eraser->name, world.CalcLinkPoseFromSim(eraser_link), pad_thickness, s.X_WB, s.criteria);
-      AccumulateCoverage(pc, s.criteria, &grid);
-      pressed_steps += pc.support_force_N > s.criteria.normal_force_N;
-      pressed_strip_steps += pc.normal_force_N > s.criteria.normal_force_N && pc.in_strip;
-      table_force = std::max(table_force, pc.table_force_N);
-      const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
-      window.push_back(contact_N);
-      window_sum += contact_N;
-      if (window.size() > window_n) {
-        window_sum -= window.front();
-        window.pop_front();
-      }
-      out.peak_force_N = std::max(out.peak_force_N, window_sum / window.size());
-      if (hook) {
-        if (!contact_seen && contact_N > kContactFrameN) {
-          contact_seen = true;
-          hook(world, "contact");
-        }
-        if (s.frame_period_s > 0 && world.time_s() - t_start >= next_frame_s) {
-          next_frame_s += s.frame_period_s;
-          hook(world, "frame");
-        }
-      }
-      out.peak_penetration_m = std::max(out.peak_penetration_m, world.last_max_penetration_m());
-      if (out.peak_force_N > s.force_limit_N) {
-        out.failure = Failure::kForceLimit;
-        break;
-      }
-      if (table_force > s.criteria.table_force_N) {
-        out.failure = Failure::kCollisionWithTable;
-        break;
-      }
-      const VectorX q = world.q();
-      bool at_limit = false;
-      for (int i : arm) at_limit |= q[i] < q_lo[i] + kJointLimitMargin || q[i] > q_hi[i] - kJointLimitMargin;
-      if (at_limit) {
-        out.failure = Failure::kJointLimit;
-        break;
-      }
-      if (a.done && done_at < 0) done_at = world.time_s();
-      if (done_at >= 0 && world.time_s() - done_at > kHoldAfterDone_s) break;
-    }
-  } catch (const sim::SimulationDiverged& e) {
-    out.failure = Failure::kSimDiverged;
-    out.detail = std::string(sim::ToString(e.reason())) + ": " + e.what();
-  }
-  out.sim_time_s = world.time_s() - t_start;
+  const AfterStep score = [&](const sim::World& w) {
+    const PadContact pc = CalcPadContact(w, s.eraser->name, w.CalcLinkPoseFromSim(eraser_link), pad_thickness, s.X_WB,
+                                         s.criteria);
+    AccumulateCoverage(pc, s.criteria, &grid);
+    pressed_steps += pc.support_force_N > s.criteria.normal_force_N;
+    pressed_strip_steps += pc.normal_force_N > s.criteria.normal_force_N && pc.in_strip;
+    table_force = std::max(table_force, pc.table_force_N);
+    return table_force > s.criteria.table_force_N ? Failure::kCollisionWithTable : Failure::kNone;
+  };
+  const ControlLoopResult run = RunControlLoop(world, loop, agent, sensor_rng, sensor_state, score, hook);
+  out.failure = run.failure;
+  out.detail = run.detail;
+  out.last_phase = run.last_phase;
+  out.peak_force_N = run.peak_force_N;
+  out.peak_penetration_m = run.peak_penetration_m;
+  out.physics_wall_s = run.physics_wall_s;
+  out.steps = run.steps;
+  out.sim_time_s = run.sim_time_s;
   out.trial_wall_s = std::chrono::duration<double>(Clock::now() - trial_start).count();
   out.coverage = grid.Coverage();
   out.length_coverage = grid.LengthCoverage();
@@ -356,9 +247,10 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
     const bool off_strip = pressed_steps > 0 && pressed_strip_steps < 0.5 * pressed_steps;
     out.failure = out.length_coverage >= s.criteria.coverage_threshold || off_strip ? Failure::kNotAlignedWithEdge
                                                                                    : Failure::kContactLost;
+    const double dt = s.sim.time_step_s;
     std::snprintf(buf, sizeof buf, "; pressed on the board %.2f s, on the strip %.2f s", pressed_steps * dt,
                   pressed_strip_steps * dt);
-    out.detail = measured + buf + (done_at < 0 ? "; time limit reached" : "");
+    out.detail = measured + buf + (run.done ? "" : "; time limit reached");
   } else if (out.detail.empty()) {
     if (out.failure == Failure::kCollisionWithTable) {
       std::snprintf(buf, sizeof buf, "table contact %.1f N; ", table_force);
