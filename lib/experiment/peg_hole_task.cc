@@ -47,7 +47,6 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   sim::World world(robot, Isometry3::Identity(), s.sim);
   BuildPegHoleScene(world, s);  // the bodies are found by name below
   const RobotModel& mw = world.robot();  // with the peg attached: the physics, not the controller
-  const int tool = mw.LinkIndex(ArmFrames{}.tool_link);
   const int peg_link = mw.LinkIndex(s.peg->name);
 
   // Start: the perceived peg_end above the perceived hole_top, upright relative to it.
@@ -64,35 +63,14 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   out.X_GK_used = start.X_GK;
   if (hook) hook(world, "first");
 
-  // Payload identification at rest: the controller's model gets that payload; it never sees the
-  // true peg.
-  std::mt19937_64 sensor_rng(s.sensor_seed);
-  FtSensorState sensor_state;
-  std::optional<RobotModel> controller_model;
-  try {
-    controller_model = IdentifyPayloadAtRest(world, robot, start.q, s.sensor, start.X_GK, sensor_rng, sensor_state);
-  } catch (const sim::SimulationDiverged& e) {
-    out.failure = Failure::kSimDiverged;
-    out.detail = e.what();
+  // Payload identification at rest (the controller never sees the true peg), then the loop.
+  const ControlLoopResult run = IdentifyAndRunLoop(world, robot, LoopSettingsOf(s, kHoldAfterDone_s), start, "peg_end",
+                                                   {"hole_top", s.X_WH_est}, agent, {}, hook);
+  if (!run.identified) {
+    out.failure = run.failure;
+    out.detail = run.detail;
     return out;
   }
-
-  const KinematicKeypointTracker perception(tool, world.sensor_link(), "peg_end", start.X_GK, {{"hole_top", s.X_WH_est}});
-  ControlLoop loop;
-  loop.robot = &robot;
-  loop.controller_model = &*controller_model;
-  loop.perception = &perception;
-  loop.X_WN = s.X_WH_est;
-  loop.K = AttachedFrame{tool, start.X_GK};
-  loop.controller = s.controller;
-  loop.q_hold = start.q;
-  loop.time_limit_s = s.time_limit_s;
-  loop.force_limit_N = s.force_limit_N;
-  loop.hold_after_done_s = kHoldAfterDone_s;
-  loop.sensor = s.sensor;
-  loop.frame_period_s = s.frame_period_s;
-  loop.on_step = s.on_step;
-  const ControlLoopResult run = RunControlLoop(world, loop, agent, sensor_rng, sensor_state, {}, hook);
   out.failure = run.failure;
   out.detail = run.detail;
   out.last_phase = run.last_phase;

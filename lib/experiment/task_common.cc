@@ -6,6 +6,7 @@
 #include <deque>
 
 #include "robot/kinematics.h"
+#include "perception/kinematic_tracker.h"
 #include "sim/robot_io.h"
 
 namespace kpam2::experiment {
@@ -132,30 +133,40 @@ TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Iso
   return start;
 }
 
-RobotModel IdentifyPayloadAtRest(sim::World& world, const RobotModel& robot, const VectorX& q,
-                                 const FtSensorParams& sensor, const Isometry3& X_GK, std::mt19937_64& rng,
-                                 FtSensorState& sensor_state) {
-  const double dt = world.params().time_step_s;
-  world.SetJointModes(std::vector<JointMode>(robot.num_positions(), JointMode::kPosition));
-  world.SetJointCommand(q);
-  Vector6 F_sum = Vector6::Zero();
-  int count = 0;
-  for (double t = 0; t < kPayloadId_s; t += dt) {
-    world.Step();
-    F_sum += MeasureWrench(sensor, world.CalcSensorWrench(), dt, rng, sensor_state);
-    ++count;
-  }
-  return IdentifyPayload(robot, q, F_sum / count, X_GK, -world.params().gravity_W.z());
-}
-
-ControlLoopResult RunControlLoop(sim::World& world, const ControlLoop& c, Agent& agent, std::mt19937_64& sensor_rng,
-                                 FtSensorState& sensor_state, const AfterStep& after_step, const FrameHook& hook) {
+ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot, const LoopSettings& c,
+                                     const TrialStart& start, const std::string& grasped_keypoint,
+                                     const OrientedKeypoint& fixture, Agent& agent, const AfterStep& after_step,
+                                     const FrameHook& hook) {
   using Clock = std::chrono::steady_clock;
   ControlLoopResult out;
-  const RobotModel& robot = *c.robot;
   const double dt = world.params().time_step_s;
+  std::mt19937_64 sensor_rng(c.sensor_seed);
+  FtSensorState sensor_state;
+  // Payload identification at rest.
+  world.SetJointModes(std::vector<JointMode>(robot.num_positions(), JointMode::kPosition));
+  world.SetJointCommand(start.q);
+  Vector6 F_sum = Vector6::Zero();
+  int f_count = 0;
+  try {
+    for (double t = 0; t < kPayloadId_s; t += dt) {
+      world.Step();
+      F_sum += MeasureWrench(c.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      ++f_count;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.identified = false;
+    out.failure = Failure::kSimDiverged;
+    out.detail = e.what();
+    return out;
+  }
+  const RobotModel controller_model =
+      IdentifyPayload(robot, start.q, F_sum / f_count, start.X_GK, -world.params().gravity_W.z());
+
+  const int tool = world.robot().LinkIndex(ArmFrames{}.tool_link);
+  const KinematicKeypointTracker perception(tool, world.sensor_link(), grasped_keypoint, start.X_GK, {fixture});
   const TorqueController controller(c.controller);
-  const Isometry3 X_NW = c.X_WN.inverse();
+  const AttachedFrame K{tool, start.X_GK};
+  const Isometry3 X_NW = fixture.X_WK.inverse();
   const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
   const std::vector<int> arm = robot.ChainPositions(world.robot().LinkIndex(ArmFrames{}.tool_link));
   std::deque<double> window;
@@ -171,7 +182,7 @@ ControlLoopResult RunControlLoop(sim::World& world, const ControlLoop& c, Agent&
       r.time_s = world.time_s() - t_start;
       r.robot = sim::MeasureRobotState(world);
       r.F_S_S = MeasureWrench(c.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
-      const PerceivedKeypoints p = c.perception->Calc(robot, r);
+      const PerceivedKeypoints p = perception.Calc(robot, r);
       AgentInput in;
       in.time_s = r.time_s;
       in.dt_s = dt;
@@ -179,10 +190,10 @@ ControlLoopResult RunControlLoop(sim::World& world, const ControlLoop& c, Agent&
       in.F_K_K = p.F_K_K;
       const AgentOutput a = agent.Step(in);
       out.last_phase = a.phase;
-      const KeypointCommand cmd_W = ToWorld(c.X_WN, a.command_N);
+      const KeypointCommand cmd_W = ToWorld(fixture.X_WK, a.command_N);
       RobotState rc = r.robot;
-      rc.X_WL = CalcLinkPoses(*c.controller_model, Isometry3::Identity(), rc.q);
-      sim::ApplyJointCommand(world, controller.Calc(*c.controller_model, rc, c.K, cmd_W, dt), c.q_hold);
+      rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
+      sim::ApplyJointCommand(world, controller.Calc(controller_model, rc, K, cmd_W, dt), start.q);
       const auto step_start = Clock::now();
       world.Step();
       out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();

@@ -4,14 +4,14 @@
 #pragma once
 
 #include <optional>
-#include <random>
+#include <cstdint>
+#include <functional>
 #include <string>
 
 #include "agent/agent.h"
 #include "control/torque_controller.h"
 #include "experiment/peg_hole_task.h"
 #include "objects/object_instance.h"
-#include "perception/kinematic_tracker.h"
 #include "robot/robot_model.h"
 #include "sensing/ft_sensor.h"
 #include "sim/world.h"
@@ -49,35 +49,42 @@ struct TrialStart {
 TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Isometry3& X_GK_detected,
                            const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link);
 
-// Payload identification at rest, as a robot integrator does it: the arm held at q (joint position
-// mode) for 0.1 s, the mean wrist reading, and IdentifyPayload with the perceived X_GK. Draws the
-// sensor noise from `rng`. Throws sim::SimulationDiverged.
-RobotModel IdentifyPayloadAtRest(sim::World& world, const RobotModel& robot, const VectorX& q,
-                                 const FtSensorParams& sensor, const Isometry3& X_GK, std::mt19937_64& rng,
-                                 FtSensorState& sensor_state);
-
-// The closed loop of a trial at the world's time step (paper Fig. 5): wrist sensor → perception →
-// re-expressed in N → Agent::Step → back to W → torque controller (eq. 2) → World::Step; then
-// what the physics did: the contact force on the tool side (10 ms mean) against the force limit,
-// the joint limits, the keyframes ("contact", "frame"), and the task's own check `after_step`
-// (returns a failure to stop the trial, kNone to go on). Ends at the time limit, on a failure, or
-// hold_after_done_s after the agent said done.
-struct ControlLoop {
-  const RobotModel* robot = nullptr;             // the controller's arm, without the held object
-  const RobotModel* controller_model = nullptr;  // with the identified payload
-  const KinematicKeypointTracker* perception = nullptr;
-  Isometry3 X_WN = Isometry3::Identity();        // the nominal frame (a perceived keypoint)
-  AttachedFrame K;                               // the keypoint the commands act at
-  TorqueControllerParams controller;
-  VectorX q_hold;                                // the start configuration (joints outside the chain)
+// The rest of a trial's loop, as the tasks share it: payload identification at rest (the arm held
+// at the start for 0.1 s, the mean wrist reading, IdentifyPayload with the perceived X_GK — the
+// controller's model never sees the true object), then the closed loop at the world's time step
+// (paper Fig. 5): wrist sensor → kinematic keypoint tracking (the grasped keypoint and the
+// fixture's, whose perceived pose is the nominal frame N) → re-expressed in N → Agent::Step →
+// back to W → torque controller (eq. 2) → World::Step; then what the physics did: the contact
+// force on the tool side (10 ms mean) against the force limit, the task's own check `after_step`
+// (returns a failure to stop the trial, kNone to go on), the joint limits, the keyframes
+// ("contact", "frame"). Ends at the time limit, on a failure, or hold_after_done_s after the agent
+// said done.
+struct LoopSettings {
   double time_limit_s = 20;
   double force_limit_N = 40;
   double hold_after_done_s = 0.3;
+  TorqueControllerParams controller;
   FtSensorParams sensor;
-  double frame_period_s = 0;                     // > 0: "frame" keyframes this often
+  std::uint64_t sensor_seed = 0;
+  double frame_period_s = 0;  // > 0: "frame" keyframes this often
   std::function<void(const sim::World& world, const StepRecord& step)> on_step;
 };
+// The settings from a task's trial setup (its fields of the same names).
+template <class Setup>
+LoopSettings LoopSettingsOf(const Setup& s, double hold_after_done_s) {
+  LoopSettings l;
+  l.time_limit_s = s.time_limit_s;
+  l.force_limit_N = s.force_limit_N;
+  l.hold_after_done_s = hold_after_done_s;
+  l.controller = s.controller;
+  l.sensor = s.sensor;
+  l.sensor_seed = s.sensor_seed;
+  l.frame_period_s = s.frame_period_s;
+  l.on_step = s.on_step;
+  return l;
+}
 struct ControlLoopResult {
+  bool identified = true;            // false: the simulation diverged while identifying the payload
   Failure failure = Failure::kNone;  // kForceLimit, kJointLimit, kSimDiverged or the task's own
   std::string detail;
   std::string last_phase;
@@ -89,7 +96,11 @@ struct ControlLoopResult {
   long steps = 0;
 };
 using AfterStep = std::function<Failure(const sim::World& world)>;
-ControlLoopResult RunControlLoop(sim::World& world, const ControlLoop& loop, Agent& agent, std::mt19937_64& sensor_rng,
-                                 FtSensorState& sensor_state, const AfterStep& after_step, const FrameHook& hook);
+// `robot`: the arm without the held object (the controller's); `start` from PlaceArmAtStart;
+// `grasped_keypoint` the held keypoint's name; `fixture` the perceived fixture keypoint in W.
+ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot, const LoopSettings& settings,
+                                     const TrialStart& start, const std::string& grasped_keypoint,
+                                     const OrientedKeypoint& fixture, Agent& agent, const AfterStep& after_step,
+                                     const FrameHook& hook);
 
 }  // namespace kpam2::experiment

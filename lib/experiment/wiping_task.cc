@@ -157,7 +157,6 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
   sim::World world(robot, Isometry3::Identity(), s.sim);
   BuildWipingScene(world, s);
   const RobotModel& mw = world.robot();  // with the eraser attached: the physics, not the controller
-  const int tool = mw.LinkIndex(ArmFrames{}.tool_link);
   const int eraser_link = mw.LinkIndex(s.eraser->name);
   const double pad_thickness = s.eraser->parameters.at("pad_thickness_m");
 
@@ -175,34 +174,6 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
   }
   if (hook) hook(world, "first");
 
-  // The controller's model gets the payload identified at rest; it never sees the true eraser.
-  std::mt19937_64 sensor_rng(s.sensor_seed);
-  FtSensorState sensor_state;
-  std::optional<RobotModel> controller_model;
-  try {
-    controller_model = IdentifyPayloadAtRest(world, robot, start.q, s.sensor, start.X_GK, sensor_rng, sensor_state);
-  } catch (const sim::SimulationDiverged& e) {
-    out.failure = Failure::kSimDiverged;
-    out.detail = e.what();
-    return out;
-  }
-  const KinematicKeypointTracker perception(tool, world.sensor_link(), "pad_center", start.X_GK,
-                                            {{"board_edge", s.X_WB_est}});
-  ControlLoop loop;
-  loop.robot = &robot;
-  loop.controller_model = &*controller_model;
-  loop.perception = &perception;
-  loop.X_WN = s.X_WB_est;
-  loop.K = AttachedFrame{tool, start.X_GK};
-  loop.controller = s.controller;
-  loop.q_hold = start.q;
-  loop.time_limit_s = s.time_limit_s;
-  loop.force_limit_N = s.force_limit_N;
-  loop.hold_after_done_s = kHoldAfterDone_s;
-  loop.sensor = s.sensor;
-  loop.frame_period_s = s.frame_period_s;
-  loop.on_step = s.on_step;
-
   // What the physics did each step: the pad's contact on the board marks the strip; a press on
   // the table ends the trial.
   CoverageGrid grid(s.criteria.strip_length_m, s.criteria.strip_width_m, s.criteria.cell_m);
@@ -217,7 +188,14 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
     table_force = std::max(table_force, pc.table_force_N);
     return table_force > s.criteria.table_force_N ? Failure::kCollisionWithTable : Failure::kNone;
   };
-  const ControlLoopResult run = RunControlLoop(world, loop, agent, sensor_rng, sensor_state, score, hook);
+  // Payload identification at rest (the controller never sees the true eraser), then the loop.
+  const ControlLoopResult run = IdentifyAndRunLoop(world, robot, LoopSettingsOf(s, kHoldAfterDone_s), start,
+                                                   "pad_center", {"board_edge", s.X_WB_est}, agent, score, hook);
+  if (!run.identified) {
+    out.failure = run.failure;
+    out.detail = run.detail;
+    return out;
+  }
   out.failure = run.failure;
   out.detail = run.detail;
   out.last_phase = run.last_phase;
