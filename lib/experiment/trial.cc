@@ -126,8 +126,45 @@ TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::
   return r;
 }
 
-// ---- The whiteboard-wiping task (issue 7): its objects, agents, estimator and trial. ----
 namespace {
+
+// The pose baseline's look at the grasped object, as a GraspedEstimator: its camera noise from the
+// trial's own stream.
+GraspedEstimator EstimatorOf(const PoseKeypointEstimator* estimator, const TrialDraws& d) {
+  const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
+  return [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
+                                  const Isometry3& X_GK_detected) {
+    const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
+    GraspedEstimate e;
+    e.ok = p.ok;
+    e.detail = p.detail;
+    e.X_GK = p.X_GK;
+    e.fitness = p.fitness;
+    e.rmse_m = p.rmse_m;
+    e.points = p.cloud_points;
+    return e;
+  };
+}
+
+// The registration's figures and the error of the keypoint the method acted on (X_GK_used against
+// the truth; NaN when the estimator gave none).
+void RecordEstimate(const std::optional<GraspedEstimate>& estimate, const Isometry3& X_GK_true,
+                    const Isometry3& X_GK_used, TrialRecord* r) {
+  if (estimate) {
+    r->registration_fitness = estimate->fitness;
+    r->registration_rmse_m = estimate->rmse_m;
+    r->registration_points = estimate->points;
+  }
+  if (estimate && !estimate->ok) {
+    r->estimate_error_m = r->estimate_error_rad = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    const Isometry3 E = X_GK_true.inverse() * X_GK_used;
+    r->estimate_error_m = E.translation().norm();
+    r->estimate_error_rad = Angle(E);
+  }
+}
+
+// ---- The whiteboard-wiping task (issue 7): its objects, agents, estimator and trial. ----
 
 PoseEstimatorParams EstimatorParams(const PoseBaselineSpec& spec) {
   PoseEstimatorParams p;
@@ -232,19 +269,7 @@ TrialRecord RunOneWipingTrial(const Scenario& s, const InstancePair& inst, const
   Rng width_rng(TrialSeed(d.seed, 2));
   double half_width = 0.5 * inst.peg.parameters.at("pad_width_m") + s.perception.grasped.position_sigma_m * width_rng.Normal();
   if (estimator) {
-    const std::uint64_t camera_seed = TrialSeed(d.seed, 1);
-    setup.estimate_grasped = [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
-                                                      const Isometry3& X_GK_detected) {
-      const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
-      GraspedEstimate e;
-      e.ok = p.ok;
-      e.detail = p.detail;
-      e.X_GK = p.X_GK;
-      e.fitness = p.fitness;
-      e.rmse_m = p.rmse_m;
-      e.points = p.cloud_points;
-      return e;
-    };
+    setup.estimate_grasped = EstimatorOf(estimator, d);
     half_width = 0.5 * objects::BuildEraser(objects::LoadCatalogEraser(std::string(KPAM2_SOURCE_DIR) + "/objects",
                                                                        s.pose_6dof.template_catalog))
                            .parameters.at("pad_width_m");
@@ -260,18 +285,7 @@ TrialRecord RunOneWipingTrial(const Scenario& s, const InstancePair& inst, const
     r.peak_force_N = out.peak_force_N;
     r.peak_penetration_m = out.peak_penetration_m;
     r.sim_time_s = out.sim_time_s;
-    if (out.estimate) {
-      r.registration_fitness = out.estimate->fitness;
-      r.registration_rmse_m = out.estimate->rmse_m;
-      r.registration_points = out.estimate->points;
-    }
-    if (out.estimate && !out.estimate->ok) {
-      r.estimate_error_m = r.estimate_error_rad = std::numeric_limits<double>::quiet_NaN();
-    } else {
-      const Isometry3 E = X_GK_true.inverse() * out.X_GK_used;
-      r.estimate_error_m = E.translation().norm();
-      r.estimate_error_rad = Angle(E);
-    }
+    RecordEstimate(out.estimate, X_GK_true, out.X_GK_used, &r);
     *physics_s = out.physics_wall_s;
   } catch (const std::exception& e) {
     r.success = false;
@@ -332,19 +346,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
     setup.on_step = [log](const sim::World& world, const StepRecord& step) { log->Row(world, step); };
   }
   if (estimator) {
-    const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
-    setup.estimate_grasped = [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
-                                                      const Isometry3& X_GK_detected) {
-      const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
-      GraspedEstimate e;
-      e.ok = p.ok;
-      e.detail = p.detail;
-      e.X_GK = p.X_GK;
-      e.fitness = p.fitness;
-      e.rmse_m = p.rmse_m;
-      e.points = p.cloud_points;
-      return e;
-    };
+    setup.estimate_grasped = EstimatorOf(estimator, d);
   }
   try {
     std::unique_ptr<Agent> agent = MakeAgent(method, s);
@@ -359,18 +361,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
     r.peak_penetration_m = out.peak_penetration_m;
     r.penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
     r.sim_time_s = out.sim_time_s;
-    if (out.estimate) {
-      r.registration_fitness = out.estimate->fitness;
-      r.registration_rmse_m = out.estimate->rmse_m;
-      r.registration_points = out.estimate->points;
-    }
-    if (out.estimate && !out.estimate->ok) {
-      r.estimate_error_m = r.estimate_error_rad = std::numeric_limits<double>::quiet_NaN();
-    } else {
-      const Isometry3 E = X_GK_true.inverse() * out.X_GK_used;
-      r.estimate_error_m = E.translation().norm();
-      r.estimate_error_rad = Angle(E);
-    }
+    RecordEstimate(out.estimate, X_GK_true, out.X_GK_used, &r);
     *physics_s = out.physics_wall_s;
   } catch (const std::exception& e) {
     r.success = false;
