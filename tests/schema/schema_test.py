@@ -386,6 +386,9 @@ PARSER_ONLY_FILE_NAMES = [("bad+file+name", {"name": None})]
 # Cases of tests/data/bad_inputs/cases.txt that need the parser, with the rule.
 PARSER_ONLY_FILES = {
     "bad+name.json": "the default name is the file name",
+    "wiping_board_narrower_than_strip.json": "board_depth_mm > strip_width_mm",
+    "wiping_instance_params.json": "wiping instances are catalog erasers",
+    "wiping_pose_template_default.json": "the wiping pose template is a catalog eraser",
     "catalog_unknown.json": "catalog names (file system)",
     "pose_template_unknown.json": "catalog names (file system)",
     "mesh_missing.json": "files exist (file system)",
