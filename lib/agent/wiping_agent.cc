@@ -9,6 +9,26 @@ namespace {
 // "Pad down" in N: K's z (out of the pad) along −N z, K's x along N x.
 Matrix3 PadDown() { return Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix(); }
 
+// The move to the start, the same for both agents: to the start point with the pad turned by
+// tilt_rad about N's (1, 1, 0) diagonal; a hold (the closed loop tares the wrist torque there, to
+// learn how gravity's torque at K changes with the tilt); back to pad down.
+const Vector3 kTiltAxis = Vector3(1, 1, 0).normalized();
+double MoveDuration(const WipingAgentParams& p) { return p.move_time_s + 2 * p.hold_s + p.tare_s + p.level_time_s; }
+// Whether the closed loop averages the tilted tare at `t` into the move.
+bool InTiltedTare(const WipingAgentParams& p, double t) {
+  return t > p.move_time_s + p.hold_s && t <= p.move_time_s + p.hold_s + p.tare_s;
+}
+Isometry3 MoveReference(const WipingAgentParams& p, const Isometry3& X_NK_start, const Vector3& target, double t) {
+  const Matrix3 tilted = Eigen::AngleAxisd(p.tilt_rad, kTiltAxis).toRotationMatrix() * PadDown();
+  const double s = std::min(1.0, t / p.move_time_s);
+  const double level = std::clamp((t - p.move_time_s - p.hold_s - p.tare_s) / p.level_time_s, 0.0, 1.0);
+  Isometry3 X = Isometry3::Identity();
+  X.linear() = level > 0 ? Quaternion(tilted).slerp(level, Quaternion(PadDown())).toRotationMatrix()
+                         : Quaternion(X_NK_start.linear()).slerp(s, Quaternion(tilted)).toRotationMatrix();
+  X.translation() = (1 - s) * X_NK_start.translation() + s * target;
+  return X;
+}
+
 Vector6 Gains(double rot, double trans) {
   Vector6 g;
   g << rot, rot, rot, trans, trans, trans;
@@ -80,7 +100,11 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
   }
   const double elapsed = t - phase_start_s_;
   f_contact_N_ = X_NK.linear() * Linear(in.F_K_K) - f_rest_N_;
-  const Vector3 tau_contact_N = X_NK.linear() * (Angular(in.F_K_K) - tau_rest_K_);
+  // Gravity's torque at K for the present orientation: the rest torque plus c × Δf, with c (the
+  // tool's centre of mass relative to K, across the gravity change) from the tilted tare.
+  const Vector3 f_gravity_K = X_NK.linear().transpose() * f_rest_N_;
+  const Vector3 tau_gravity_K = tau_rest_K_ + com_K_.cross(f_gravity_K - f_rest_K_);
+  const Vector3 tau_contact_N = X_NK.linear() * (Angular(in.F_K_K) - tau_gravity_K);
   const Vector6 stiff = Gains(p_.stiff_rot, p_.stiff_trans), damp = Gains(p_.damp_rot, p_.damp_trans);
   const Vector6 zero = Vector6::Zero();
   // In contact: soft about the pad's tangent axes, stiff about its normal and in translation;
@@ -103,15 +127,22 @@ AgentOutput WipingAgent::StepClosed(const AgentInput& in) {
       const double w = 1.0 / (++tare_samples_);
       f_rest_N_ += w * (X_NK.linear() * Linear(in.F_K_K) - f_rest_N_);
       tau_rest_K_ += w * (Angular(in.F_K_K) - tau_rest_K_);
-      if (elapsed >= p_.tare_s) Enter(Phase::kMove, t, X_NK);
+      f_rest_K_ = X_NK.linear().transpose() * f_rest_N_;
+      if (elapsed >= p_.tare_s) {
+        tare_samples_ = 0;
+        Enter(Phase::kMove, t, X_NK);
+      }
       return Command(X_NK_ref_, zero, stiff, damp, zero);
     }
     case Phase::kMove: {
-      const double s = std::min(1.0, elapsed / p_.move_time_s);
-      const Vector3 target(0, y_start, X_NK_start_.translation().z());
-      X_NK_ref_.linear() = Quaternion(X_NK_start_.linear()).slerp(s, Quaternion(PadDown())).toRotationMatrix();
-      X_NK_ref_.translation() = (1 - s) * X_NK_start_.translation() + s * target;
-      if (elapsed > p_.move_time_s + 0.1) Enter(Phase::kDescend, t, X_NK);
+      X_NK_ref_ = MoveReference(p_, X_NK_start_, Vector3(0, y_start, X_NK_start_.translation().z()), elapsed);
+      if (InTiltedTare(p_, elapsed)) {
+        const double w = 1.0 / (++tare_samples_);
+        tau_tilt_K_ += w * (Angular(in.F_K_K) - tau_tilt_K_);
+        const Vector3 d = X_NK.linear().transpose() * f_rest_N_ - f_rest_K_;
+        if (d.squaredNorm() > 1e-6) com_K_ = d.cross(tau_tilt_K_ - tau_rest_K_) / d.squaredNorm();
+      }
+      if (elapsed > MoveDuration(p_)) Enter(Phase::kDescend, t, X_NK);
       return Command(X_NK_ref_, zero, stiff, damp, zero);
     }
     case Phase::kDescend: {
@@ -207,7 +238,7 @@ AgentOutput WipingAgent::StepOpen(const AgentInput& in) {
   const double y_start = -(p_.pad_half_width_m + p_.start_gap_m), y_wipe = -p_.pad_half_width_m;
   const double z_press = -p_.press_force_N / p_.stiff_trans;  // the closed loop's force at exact perception
   // Phase boundaries (s from the start).
-  const double t_move = p_.tare_s, t_descend = t_move + p_.move_time_s + 0.1;
+  const double t_move = p_.tare_s, t_descend = t_move + MoveDuration(p_);
   const double fast = std::max(0.0, p0.z() - p_.slow_zone_m);
   const double t_slow = t_descend + fast / p_.approach_speed_mps;
   const double t_press = t_slow + (std::min(p0.z(), p_.slow_zone_m) - z_press) / p_.contact_speed_mps;
@@ -225,9 +256,7 @@ AgentOutput WipingAgent::StepOpen(const AgentInput& in) {
     X_ref = X_NK_start_;
   } else if (t < t_descend) {
     phase_ = Phase::kMove;
-    const double s = std::min(1.0, (t - t_move) / p_.move_time_s);
-    X_ref.linear() = Quaternion(X_NK_start_.linear()).slerp(s, Quaternion(PadDown())).toRotationMatrix();
-    X_ref.translation() = (1 - s) * p0 + s * Vector3(0, y_start, p0.z());
+    X_ref = MoveReference(p_, X_NK_start_, Vector3(0, y_start, p0.z()), t - t_move);
   } else if (t < t_press) {
     phase_ = Phase::kDescend;
     const double z = t < t_slow ? p0.z() - p_.approach_speed_mps * (t - t_descend)

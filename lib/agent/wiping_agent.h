@@ -8,7 +8,7 @@
 // x ∈ [0, strip_length], y ∈ [−strip_width, 0] in N.
 //
 // Closed loop (force_feedback = true): tare the wrench at rest; move over the strip's start beside
-// the frame; descend until the pad's normal contact force exceeds contact_force_N; then regulate
+// the frame, tare again with the pad tilted (how gravity's torque at K changes with the tilt); descend until the pad's normal contact force exceeds contact_force_N; then regulate
 // the normal force to press_force_N (zero stiffness along N z, the measured normal force fed back
 // through an integral term on the feed-forward), compliant in rotation about the pad's tangent
 // axes so that the pad lies flat (a rotational admittance on the contact torque at K); push the
@@ -35,7 +35,10 @@ struct WipingAgentParams {
   double pad_half_width_m = 0.02;      // the pad's half-width across the strip, as perceived (m)
   double start_gap_m = 0.010;          // descend with the pad's side this far from the perceived frame (m)
   double tare_s = 0.15;                // wrench tare at rest (s)
-  double move_time_s = 0.8;            // to above the strip's start (s)
+  double move_time_s = 0.8;            // to above the strip's start (s) …
+  double tilt_rad = 4.0 * M_PI / 180;  //     with the pad tilted by this (the closed loop's second tare) (rad)
+  double hold_s = 0.1;                 // holds before the tilted tare and before descending (s)
+  double level_time_s = 0.3;           // back to pad down (s)
   double approach_speed_mps = 0.02;    // descent far from the perceived surface (m/s)
   double contact_speed_mps = 0.005;    // within slow_zone of it (m/s)
   double slow_zone_m = 0.006;          // (m)
@@ -103,6 +106,9 @@ class WipingAgent final : public Agent {
   Vector3 f_rest_N_ = Vector3::Zero();
   Vector3 f_contact_N_ = Vector3::Zero();
   Vector3 tau_rest_K_ = Vector3::Zero();          // torque at K at rest (gravity, bias), in K
+  Vector3 f_rest_K_ = Vector3::Zero();            // gravity's force at rest, in K
+  Vector3 tau_tilt_K_ = Vector3::Zero();          // torque at K at rest, tilted
+  Vector3 com_K_ = Vector3::Zero();               // the tool's centre of mass from K (across the tilt), in K
   Vector3 tau_filt_N_ = Vector3::Zero();          // filtered contact torque at K, in N
   Matrix3 R_adm_ = Matrix3::Identity();           // admitted orientation of K in N
   double correction_N_ = 0;                       // integral term on the normal force
