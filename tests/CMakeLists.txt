@@ -9,6 +9,7 @@ add_executable(core_test
   control/velocity_controller_test.cc
   control/torque_controller_test.cc
   perception/kinematic_tracker_test.cc
+  agent/wiping_agent_test.cc
 )
 target_link_libraries(core_test PRIVATE kpam2_core GTest::gtest_main)
 target_compile_definitions(core_test PRIVATE KPAM2_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -33,7 +34,7 @@ add_subdirectory(objects)
 add_subdirectory(experiment)
 
 add_executable(experiment_test experiment/peg_hole_task_test.cc experiment/usb_port_test.cc experiment/lego_block_test.cc experiment/pick_test.cc
-  experiment/runner_test.cc)
+  experiment/wiping_test.cc experiment/runner_test.cc)
 target_link_libraries(experiment_test PRIVATE kpam2_experiment opencv_videoio GTest::gtest_main)
 gtest_discover_tests(experiment_test DISCOVERY_TIMEOUT 60)
 add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)

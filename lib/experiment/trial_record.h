@@ -32,6 +32,10 @@ enum class Failure {
   kObjectDropped,         // pick: the object did not come up with the gripper
   kIkFailed,              // pick: no arm configuration (or no feasible kPAM target) for a step of the pick
   kCollisionInTransit,    // pick: the planned path from the table to the closed-loop start collides
+  // Whiteboard wiping (coverage of the strip below the scenario's threshold, or the table hit):
+  kCollisionWithTable,    // the eraser (or the gripper) pressed on the table
+  kNotAlignedWithEdge,    // the pad touched the whole length of the strip but missed a band across it
+  kContactLost,           // the pad did not touch (with the threshold force) part of the strip's length
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument
@@ -70,6 +74,8 @@ struct TrialRecord {
   double peak_penetration_m = 0;  // deepest interpenetration in the trial
   bool penetration_flag = false;  // peak penetration above half the clearance
   double sim_time_s = 0;
+  // Whiteboard wiping: the fraction of the strip's cells the pad pressed on (written only when set).
+  std::optional<double> coverage;
 };
 
 // One line of JSON (no trailing newline), keys in a fixed order, numbers with fixed precision.
