@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "common/error.h"
+#include "experiment/task_common.h"
 #include "planning/kpam_target.h"
 #include "render/renderer.h"
 #include "robot/kinematics.h"
@@ -12,7 +13,6 @@
 namespace kpam2::experiment {
 namespace {
 
-constexpr double kTableThickness = 0.04;
 constexpr double kSettle_s = 0.4;           // the object settles on the table
 constexpr double kPreGraspHeightM = 0.06;   // above the grasp, fingers open
 constexpr double kLiftM = 0.005;           // lifted on friction alone, then held rigidly (tight grasp)
@@ -20,24 +20,6 @@ constexpr double kAboveTargetM = 0.08;      // transfer to above the target, the
 constexpr double kTransitClearanceM = 0.002;
 constexpr int kPathSamples = 24;            // collision checks per path segment
 constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
-
-sim::BodySpec Body(const objects::ObjectInstance& o, const Isometry3& X_WO) {
-  sim::BodySpec b;
-  b.name = o.name;
-  b.collision = o.collision;
-  for (auto& g : b.collision) g.rgba = o.rgba;
-  if (!o.render_mesh_path.empty()) {
-    Geometry vis;
-    vis.shape = Geometry::Shape::kMesh;
-    vis.mesh_path = o.render_mesh_path;
-    vis.rgba = o.rgba;
-    b.visual = {vis};
-  }
-  b.inertia = o.inertia;
-  b.X_WO = X_WO;
-  b.friction = 0.3;
-  return b;
-}
 
 std::vector<int> FingerQ(const RobotModel& robot) {
   std::vector<int> out;
@@ -97,19 +79,9 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
   KPAM2_DEMAND(s.object && s.fixture && s.detector, "pick setup without objects or detector");
   PickOutcome out;
   sim::World w(robot, Isometry3::Identity(), s.sim);
-  {
-    sim::BodySpec table;
-    table.name = "table";
-    Geometry top;
-    top.size = Vector3(1.4, 1.6, kTableThickness);
-    top.X_LG.translation() = Vector3(0.4, 0, -kTableThickness / 2);
-    top.rgba = Eigen::Vector4d(0.66, 0.53, 0.40, 1);
-    table.collision = {top};
-    table.friction = 0.5;
-    w.AddBody(table);
-  }
-  w.AddBody(Body(*s.fixture, s.X_WH));
-  const int object = w.AddBody(Body(*s.object, s.X_WO_table));
+  w.AddBody(TableBody());
+  w.AddBody(FromInstance(*s.fixture, s.X_WH));
+  const int object = w.AddBody(FromInstance(*s.object, s.X_WO_table));
   const int tool = robot.LinkIndex(ArmFrames{}.tool_link);
   const std::vector<int> fingers = FingerQ(robot);
   const int n = robot.num_positions();
