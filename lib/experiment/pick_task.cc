@@ -44,20 +44,34 @@ void MoveJoints(sim::World& w, const VectorX& q0, const VectorX& q1, double dura
   }
 }
 
-// Closes the fingers as a gripper with force control does: each finger pushed with `force_N`,
-// damped, the arm held at q_arm; the contact decides where they stop. (Explicit damping: stable
-// for D · dt / m_finger < 2.)
+// The finger joints' forces of a force-controlled parallel gripper: each pushed shut with
+// `force_N`, damped, and held symmetric about the tool frame by a stiff coupling (a real gripper's
+// fingers are geared together; two independent fingers would let a light object be pushed off to
+// one side). Explicit terms, stable for D · dt / m_finger < 2 and K · dt² / m_finger < 1.
+VectorX FingerForces(const sim::World& w, VectorX command, const std::vector<int>& fingers, double force_N) {
+  constexpr double kDamping = 60;     // N·s/m
+  constexpr double kCoupling = 20000; // N/m on the difference of the two openings
+  const VectorX q = w.q(), v = w.v();
+  const double diff = fingers.size() == 2 ? q[fingers[0]] - q[fingers[1]] : 0.0;
+  const double ddiff = fingers.size() == 2 ? v[fingers[0]] - v[fingers[1]] : 0.0;
+  for (size_t k = 0; k < fingers.size(); ++k) {
+    const int i = fingers[k];
+    const double sign = k == 0 ? 1.0 : -1.0;
+    command[i] = -force_N - kDamping * v[i] - sign * (kCoupling * diff + kDamping * ddiff) / 2;
+  }
+  return command;
+}
+
+// Closes the fingers as a gripper with force control does (FingerForces), the arm held at q_arm;
+// the contact decides where they stop.
 void CloseFingers(sim::World& w, const VectorX& q_arm, const std::vector<int>& fingers, double force_N, double duration_s) {
-  constexpr double kDamping = 60;  // N·s/m
   std::vector<JointMode> modes(q_arm.size(), JointMode::kPosition);
   for (int i : fingers) modes[i] = JointMode::kTorque;
   w.SetJointModes(modes);
   const double dt = w.params().time_step_s;
   VectorX command = q_arm;
   for (double t = 0; t < duration_s; t += dt) {
-    const VectorX v = w.v();
-    for (int i : fingers) command[i] = -force_N - kDamping * v[i];
-    w.SetJointCommand(command);
+    w.SetJointCommand(FingerForces(w, command, fingers, force_N));
     w.Step();
 
   }
@@ -212,10 +226,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       const double dt = s.sim.time_step_s;
       for (double t = 0; t < 0.4; t += dt) {  // the short lift on friction, fingers still squeezing
         const double e = std::min(1.0, t / 0.3);
-        VectorX c = q_hold + (e * e * (3 - 2 * e)) * (q_lift - q_hold);
-        const VectorX v = w.v();
-        for (int i : fingers) c[i] = -s.grip_force_N - 60 * v[i];
-        w.SetJointCommand(c);
+        w.SetJointCommand(FingerForces(w, q_hold + (e * e * (3 - 2 * e)) * (q_lift - q_hold), fingers, s.grip_force_N));
         w.Step();
       }
     }
