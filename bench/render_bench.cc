@@ -1,5 +1,7 @@
-// Benchmarks of the offscreen renderer: one 640×480 frame (RGB + depth + segmentation, and RGB
-// alone) of a table-top scene of ~20 boxes and cylinders, and PNG encoding of the RGB image.
+// Benchmarks of the offscreen renderer: one 640×480 frame (RGB + depth + segmentation, RGB alone,
+// and the keyframe photo) of a table-top scene of ~20 boxes and cylinders, and PNG encoding of the
+// RGB image, synchronous and through the background writer.
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -7,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include "render/mesh.h"
+#include "render/png_writer.h"
 #include "render/renderer.h"
 
 namespace kpam2::render {
@@ -95,6 +98,46 @@ void BM_Render640x480RgbOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Render640x480RgbOnly)->Unit(benchmark::kMillisecond);
+
+// The keyframe "photo" (RenderPhoto) at a supersampling factor of state.range(0) / 2, with the
+// table top as the shadow receiver and the objects on it as casters; range(1): shadow samples
+// (0: no shadows).
+void BM_RenderPhoto640x480(benchmark::State& state) {
+  TableScene table;
+  table.scene.items[0].shadow_receiver = true;
+  for (int leg = 1; leg <= 4; ++leg) table.scene.items[leg].casts_shadow = false;  // below the top
+  OsmesaContext context(640, 480);
+  PhotoStyle style;
+  style.supersample = 0.5 * static_cast<double>(state.range(0));
+  style.shadows = state.range(1) != 0;
+  style.shadow_samples = std::max<int>(1, static_cast<int>(state.range(1)));
+  style.shadow_z_W = 0.75;
+  for (auto _ : state) {
+    const cv::Mat rgb = RenderPhoto(context, table.scene, table.X_WC, table.intrinsics, style);
+    benchmark::DoNotOptimize(rgb.data);
+  }
+}
+BENCHMARK(BM_RenderPhoto640x480)->Args({2, 0})->Args({3, 0})->Args({4, 0})->Args({3, 1})->Args({3, 2})->Args({3, 4})->Args({4, 4})->Unit(benchmark::kMillisecond);
+
+// What the simulation thread pays for a keyframe PNG with the background writer (the copy and
+// the queueing; the encoding overlaps with the next frames), flushed every 8 frames.
+void BM_WritePngAsyncRgb640x480(benchmark::State& state) {
+  TableScene table;
+  OsmesaContext context(640, 480);
+  const RenderOutput out = Render(context, table.scene, table.X_WC, table.intrinsics);
+  PngWriter writer(16);
+  int n = 0;
+  for (auto _ : state) {
+    writer.Write(out.rgb, "/tmp/kpam2_render_bench_async_" + std::to_string(n % 8) + ".png");
+    if (++n % 8 == 0) {
+      state.PauseTiming();
+      writer.Flush();
+      state.ResumeTiming();
+    }
+  }
+  writer.Flush();
+}
+BENCHMARK(BM_WritePngAsyncRgb640x480)->Unit(benchmark::kMillisecond);
 
 void BM_WritePngRgb640x480(benchmark::State& state) {
   TableScene table;

@@ -31,6 +31,7 @@
 #include "experiment/tables.h"
 #include "experiment/trial.h"
 #include "objects/lego.h"
+#include "render/png_writer.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -167,6 +168,7 @@ Child StartChild(const JobContext& c, const Job& job) {
     std::string message;
     try {
       const TrialOutput out = RunJob(c, job);
+      render::FlushPendingWrites();  // _exit skips destructors: the trial's PNGs land first
       message = "R\n" + out.line + "\n" + out.time_line + "\n";
     } catch (const std::exception& e) {
       message = std::string("E\n") + e.what();
@@ -396,6 +398,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
     for (auto& t : pool) t.join();
   }
 
+  try { render::FlushPendingWrites(); } catch (...) { if (!error) error = std::current_exception(); }  // the renders' PNGs
   RunResult result;
   result.total = static_cast<int>(jobs.size());
   result.resumed = static_cast<int>(jobs.size() - pending.size());

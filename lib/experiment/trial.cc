@@ -18,6 +18,7 @@
 #include "objects/peg_params_json.h"
 #include "objects/user_mesh.h"
 #include "perception/pose_estimator.h"
+#include "render/png_writer.h"
 #include "render/renderer.h"
 #include "viz/world_scene.h"
 
@@ -62,13 +63,13 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
     thread_local std::unique_ptr<render::OsmesaContext> context;
     if (!context) context = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
     if (!state->scene) state->scene = std::make_unique<viz::WorldScene>(world);
-    const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, 40 * M_PI / 180);
-    // A photographer's view of the task: in front of the fixture, a little above it, close.
+    const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, state->view.fov_y_deg * M_PI / 180);
+    // A photographer's view of the task (see DefaultTaskView).
     const Vector3 target = state->X_WH * state->view.target_H;
     const Isometry3 X_WC = render::LookAt(state->X_WH * state->view.eye_H, target, Vector3::UnitZ());
-    render::Scene frame = state->scene->Calc(world);
-    frame.background = Eigen::Vector3f(0.86f, 0.87f, 0.89f);
-    const auto out = render::Render(*context, frame, X_WC, intr, {true, false, false});
+    render::PhotoStyle style;
+    style.shadow_z_W = state->scene->table_top_z_W();
+    const cv::Mat rgb = render::RenderPhoto(*context, state->scene->Calc(world), X_WC, intr, style);
     if (std::string(which) == "frame") {
       if (!state->video.isOpened()) {
         const std::string path = state->dir + "/" + state->stem + ".mp4";
@@ -76,18 +77,24 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
           throw std::runtime_error("cannot write the video " + path);
         }
       }
-      state->video.write(out.rgb);
+      state->video.write(rgb);
       return;
     }
-    render::WritePng(out.rgb, state->dir + "/" + state->stem + "_" + which + ".png");
+    // Encoded off this thread; the runner waits for the files (render::FlushPendingWrites).
+    render::WritePngAsync(rgb, state->dir + "/" + state->stem + "_" + which + ".png");
   };
 }
 
 TaskView DefaultTaskView(const std::string& task) {
   TaskView v;
+  if (task == "peg_hole" || task == "usb_port") {  // the hole block, the peg above it, the fingers and the gripper
+    v.target_H = Vector3(0, 0, 0.06);
+    v.eye_H = Vector3(0.34, -0.40, 0.19);
+    v.fov_y_deg = 38;
+  }
   if (task == "lego_block") {  // close, low and from the brick's end: the fingers hold its sides
-    v.target_H = Vector3(0, 0, 0.006);
-    v.eye_H = Vector3(0.11, -0.035, 0.045);
+    v.target_H = Vector3(0, 0, 0.008);
+    v.eye_H = Vector3(0.10, -0.014, 0.058);
     v.turns_with_fixture = true;
   }
   return v;

@@ -23,6 +23,7 @@ struct TaskView {
   Vector3 target_H = Vector3(0, 0, 0.05);        // what the camera looks at
   Vector3 eye_H = Vector3(0.22, -0.28, 0.20);    // where it is
   bool turns_with_fixture = false;               // false: X_WH's rotation is ignored (eye in W's axes)
+  double fov_y_deg = 40;                         // vertical field of view, degrees
 };
 TaskView DefaultTaskView(const std::string& task);
 FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string& stem, const Isometry3& X_WH,

@@ -4,10 +4,10 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <mutex>
 #include <stdexcept>
 
@@ -174,6 +174,48 @@ struct OsmesaContext::Impl {
   PFNGLGENRENDERBUFFERSPROC GenRenderbuffers = nullptr;
   PFNGLBINDRENDERBUFFERPROC BindRenderbuffer = nullptr;
   PFNGLRENDERBUFFERSTORAGEPROC RenderbufferStorage = nullptr;
+
+  // RenderPhoto's framebuffer (colour and packed depth-stencil, the stencil marking where shadows
+  // may fall), made at its first use and sized for the supersampled image.
+  GLuint photo_fbo = 0;
+  GLuint photo_colour_rb = 0;
+  GLuint photo_depth_stencil_rb = 0;
+  int photo_width = 0;
+  int photo_height = 0;
+  std::vector<GLubyte> photo_rgba;
+
+  // Binds RenderPhoto's framebuffer, (re)allocated for w × h. Context must be current.
+  void BindPhotoFramebuffer(int w, int h) {
+    if (!use_fbo) throw std::runtime_error("RenderPhoto: this OSMesa has no framebuffer objects");
+    if (photo_fbo == 0) {
+      GenFramebuffers(1, &photo_fbo);
+      GenRenderbuffers(1, &photo_colour_rb);
+      GenRenderbuffers(1, &photo_depth_stencil_rb);
+      BindRenderbuffer(GL_RENDERBUFFER, photo_colour_rb);
+      BindRenderbuffer(GL_RENDERBUFFER, photo_depth_stencil_rb);
+      BindRenderbuffer(GL_RENDERBUFFER, 0);
+      BindFramebuffer(GL_FRAMEBUFFER, photo_fbo);
+      FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, photo_colour_rb);
+      FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, photo_depth_stencil_rb);
+      FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_RENDERBUFFER, photo_depth_stencil_rb);
+    }
+    BindFramebuffer(GL_FRAMEBUFFER, photo_fbo);
+    if (w == photo_width && h == photo_height) return;
+    BindRenderbuffer(GL_RENDERBUFFER, photo_colour_rb);
+    RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    BindRenderbuffer(GL_RENDERBUFFER, photo_depth_stencil_rb);
+    RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+    BindRenderbuffer(GL_RENDERBUFFER, 0);
+    const GLenum status = CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      photo_width = photo_height = 0;
+      throw std::runtime_error("RenderPhoto: framebuffer of " + std::to_string(w) + "x" + std::to_string(h) +
+                               " incomplete (status " + std::to_string(status) + ")");
+    }
+    ThrowOnGlError("RenderPhoto: allocating the framebuffer");
+    photo_width = w;
+    photo_height = h;
+  }
 
   // Images of earlier frames, recycled by Render once no caller holds them any more.
   std::array<RenderOutput, 2> output_pool;
@@ -543,6 +585,252 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
 }
 
 // ------------------------------------------------------------------------------------------------
+// RenderPhoto
+
+namespace {
+
+// The matrix that projects a point of W along the direction `d_W` (d_W.z() ≠ 0) onto the plane
+// z = z0: p ↦ p − d (p_z − z0) / d_z.
+Eigen::Matrix4d PlanarProjection(const Eigen::Vector3d& d_W, double z0) {
+  Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+  S(0, 2) = -d_W.x() / d_W.z();
+  S(0, 3) = d_W.x() * z0 / d_W.z();
+  S(1, 2) = -d_W.y() / d_W.z();
+  S(1, 3) = d_W.y() * z0 / d_W.z();
+  S(2, 2) = 0;
+  S(2, 3) = z0;
+  return S;
+}
+
+void SetDirectionalLight(GLenum light, const Eigen::Vector3d& to_light_W, float diffuse, float specular) {
+  const Eigen::Vector3d u = to_light_W.normalized();
+  const GLfloat position[] = {static_cast<GLfloat>(u.x()), static_cast<GLfloat>(u.y()),
+                              static_cast<GLfloat>(u.z()), 0.0f};
+  const GLfloat black[] = {0, 0, 0, 1};
+  const GLfloat d[] = {diffuse, diffuse, diffuse, 1};
+  const GLfloat s[] = {specular, specular, specular, 1};
+  glEnable(light);
+  glLightfv(light, GL_POSITION, position);  // under the view matrix: fixed in W
+  glLightfv(light, GL_AMBIENT, black);
+  glLightfv(light, GL_DIFFUSE, d);
+  glLightfv(light, GL_SPECULAR, s);
+}
+
+}  // namespace
+
+cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Isometry3d& X_WC,
+                    const CameraIntrinsics& intrinsics, const PhotoStyle& style) {
+  ValidateIntrinsics(intrinsics);
+  ValidateItems(scene);
+  if (!(style.supersample >= 1 && style.supersample <= 4)) {
+    throw std::invalid_argument("RenderPhoto: supersample must be in [1, 4], got " +
+                                std::to_string(style.supersample));
+  }
+  // The supersampled camera, sx × sy times the size: pixel (i, j) of the final image covers the
+  // pixels whose centres lie within it, so u_s + 0.5 = sx (u + 0.5).
+  const int w = intrinsics.width, h = intrinsics.height;
+  CameraIntrinsics k = intrinsics;
+  k.width = static_cast<int>(std::lround(w * style.supersample));
+  k.height = static_cast<int>(std::lround(h * style.supersample));
+  const double sx = static_cast<double>(k.width) / w, sy = static_cast<double>(k.height) / h;
+  k.fx *= sx;
+  k.fy *= sy;
+  k.cx = (intrinsics.cx + 0.5) * sx - 0.5;
+  k.cy = (intrinsics.cy + 0.5) * sy - 0.5;
+  const int W = k.width, H = k.height;
+
+  context.MakeCurrent();
+  OsmesaContext::Impl& im = *context.impl_;
+  im.BindPhotoFramebuffer(W, H);
+  glViewport(0, 0, W, H);
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_BLEND);
+  glDisable(GL_DITHER);
+  glDisable(GL_FOG);
+  glDisable(GL_TEXTURE_2D);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glDepthRange(0.0, 1.0);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glStencilMask(0xff);
+  glFrontFace(GL_CW);  // P mirrors y; see GlProjection
+  glCullFace(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glClearColor(0, 0, 0, 1);
+  glClearStencil(0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+
+  glEnable(GL_DEPTH_TEST);
+  glMatrixMode(GL_PROJECTION);
+  const Eigen::Matrix4d P = GlProjection(k);
+  glLoadMatrixd(P.data());
+  glMatrixMode(GL_MODELVIEW);
+  Eigen::Matrix4d X_GlC = Eigen::Matrix4d::Identity();
+  X_GlC(1, 1) = -1;
+  X_GlC(2, 2) = -1;
+  const Eigen::Matrix4d view = X_GlC * X_WC.inverse(Eigen::Isometry).matrix();
+
+  // The camera's horizontal frame: behind (opposite the view, horizontally), left, up.
+  const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d forward_W = X_WC.linear().col(2);
+  forward_W.z() = 0;
+  if (forward_W.norm() < 1e-6) {  // looking straight down or up: forward is the image's up
+    forward_W = -X_WC.linear().col(1);
+    forward_W.z() = 0;
+  }
+  if (forward_W.norm() < 1e-9) forward_W = Eigen::Vector3d::UnitX();
+  forward_W.normalize();
+  const Eigen::Vector3d left_W = up_W.cross(forward_W);
+  const auto from_camera = [&](const Eigen::Vector3d& v) {
+    return Eigen::Vector3d(v.x() * left_W - v.y() * forward_W + v.z() * up_W);
+  };
+  const Eigen::Vector3d to_key_W = from_camera(style.key_from).normalized();
+
+  glEnable(GL_LIGHTING);
+  glEnable(GL_NORMALIZE);
+  const GLfloat ambient[] = {style.ambient, style.ambient, style.ambient, 1.0f};
+  glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
+  glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, GL_FALSE);
+  glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, GL_TRUE);
+  glLoadMatrixd(view.data());
+  SetDirectionalLight(GL_LIGHT0, to_key_W, style.key_intensity, style.key_intensity);
+  SetDirectionalLight(GL_LIGHT1, from_camera(style.fill_from), style.fill_intensity, 0.0f);
+  SetDirectionalLight(GL_LIGHT2, from_camera(style.rim_from), style.rim_intensity, style.rim_intensity);
+  glEnable(GL_COLOR_MATERIAL);
+  glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
+  const GLfloat black[] = {0, 0, 0, 1};
+  glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, black);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_NORMAL_ARRAY);
+  // With shadows, the stencil keeps 0xff where a receiver is the visible surface, 0 elsewhere.
+  const bool shadows = style.shadows && to_key_W.z() > 1e-3 && style.shadow_strength > 0;
+  if (shadows) glEnable(GL_STENCIL_TEST);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  bool culling = false;
+  for (const RenderItem& item : scene.items) {
+    if (item.mesh->closed != culling) {
+      culling = item.mesh->closed;
+      if (culling) {
+        glEnable(GL_CULL_FACE);
+      } else {
+        glDisable(GL_CULL_FACE);
+      }
+    }
+    glStencilFunc(GL_ALWAYS, item.shadow_receiver ? 0xff : 0, 0xff);
+    const float sp = std::clamp(item.specular, 0.0f, 1.0f);
+    const GLfloat specular[] = {sp, sp, sp, 1.0f};
+    glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, specular);
+    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, std::clamp(item.shininess, 0.0f, 128.0f));
+    const Eigen::Matrix4d modelview = view * item.X_WM.matrix();
+    glLoadMatrixd(modelview.data());
+    glColor4f(item.rgb.x(), item.rgb.y(), item.rgb.z(), 1.0f);
+    DrawMesh(*item.mesh, true);
+  }
+  glDisableClientState(GL_NORMAL_ARRAY);
+  glDisable(GL_COLOR_MATERIAL);
+  glDisable(GL_LIGHTING);
+  glDisable(GL_CULL_FACE);  // flattening turns some triangles over
+
+  // Drop shadows, soft: for each of `samples` light directions spread over the key light's disc,
+  // the casters flattened onto the shadow plane multiply the alpha of the receiver's visible pixels
+  // by (1 − strength)^(1/samples), each pixel at most once per direction (stencil bit i, cleared
+  // when hit in pass i), so that overlapping casters do not darken twice. The colours are
+  // multiplied by their alpha below, after downsampling.
+  if (shadows) {
+    const int samples = std::clamp(style.shadow_samples, 1, 8);
+    const Eigen::Vector3d a_W = to_key_W.unitOrthogonal(), b_W = to_key_W.cross(a_W);
+    const float strength = std::clamp(style.shadow_strength, 0.0f, 0.999f);
+    glDisable(GL_DEPTH_TEST);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ZERO, GL_SRC_ALPHA);
+    glColor4f(0, 0, 0, std::pow(1.0f - strength, 1.0f / samples));
+    glStencilOp(GL_KEEP, GL_KEEP, GL_ZERO);
+    for (int i = 0; i < samples; ++i) {
+      // A Vogel spiral over the disc of angular radius shadow_softness_rad.
+      const double r = style.shadow_softness_rad * std::sqrt((i + 0.5) / samples);
+      const double phi = 2.399963229728653 * i;
+      const Eigen::Vector3d to_light_W = (to_key_W + r * (std::cos(phi) * a_W + std::sin(phi) * b_W)).normalized();
+      const Eigen::Matrix4d S = PlanarProjection(-to_light_W, style.shadow_z_W);
+      const GLuint bit = 1u << i;
+      glStencilMask(bit);
+      glStencilFunc(GL_EQUAL, 0xff, bit);
+      for (const RenderItem& item : scene.items) {
+        if (item.shadow_receiver || !item.casts_shadow) continue;
+        const Eigen::Matrix4d modelview = view * S * item.X_WM.matrix();
+        glLoadMatrixd(modelview.data());
+        DrawMesh(*item.mesh, false);
+      }
+    }
+    glStencilMask(0xff);
+    glDisable(GL_BLEND);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glEnable(GL_DEPTH_TEST);
+  }
+  glDisable(GL_STENCIL_TEST);
+  glDisableClientState(GL_VERTEX_ARRAY);
+
+  // The backdrop, last, where nothing else was drawn (depth still cleared, 1): a full-screen quad
+  // on the far plane. Window row 0 is image row 0 (the top), and with identity matrices
+  // y_ndc = −1 lands on it.
+  glDisable(GL_LIGHTING);
+  glDisable(GL_CULL_FACE);
+  glDepthFunc(GL_LEQUAL);
+  glDepthMask(GL_FALSE);
+  glShadeModel(GL_SMOOTH);
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  glBegin(GL_QUADS);
+  glColor4f(style.backdrop_top.x(), style.backdrop_top.y(), style.backdrop_top.z(), 1.0f);
+  glVertex3f(-1, -1, 1);
+  glVertex3f(1, -1, 1);
+  glColor4f(style.backdrop_bottom.x(), style.backdrop_bottom.y(), style.backdrop_bottom.z(), 1.0f);
+  glVertex3f(1, 1, 1);
+  glVertex3f(-1, 1, 1);
+  glEnd();
+  glDepthMask(GL_TRUE);
+  glDepthFunc(GL_LESS);
+
+  im.photo_rgba.resize(static_cast<size_t>(W) * H * 4);
+  glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.photo_rgba.data());
+  ThrowOnGlError("RenderPhoto");
+
+  const cv::Mat big(H, W, CV_8UC4, im.photo_rgba.data());
+  cv::Mat small;
+  if (W == w && H == h) {
+    small = big;
+  } else {
+    cv::resize(big, small, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  }
+  // Vignetting, gain 1 − vignette · r² with r = 1 at the corners, times the shadows' alpha, in
+  // 8-bit fixed point (gains ≤ 1, so no channel overflows).
+  std::vector<uint32_t> col_gain(w);
+  const float vignette = std::clamp(style.vignette, 0.0f, 1.0f);
+  for (int c = 0; c < w; ++c) {
+    const float x = (c - 0.5f * (w - 1)) / (0.5f * w);
+    col_gain[c] = static_cast<uint32_t>(std::lround(256.0f * (1.0f - vignette * 0.5f * x * x)));
+  }
+  cv::Mat bgr(h, w, CV_8UC3);
+  for (int r = 0; r < h; ++r) {
+    const float y = (r - 0.5f * (h - 1)) / (0.5f * h);
+    const uint32_t row_gain = static_cast<uint32_t>(std::lround(256.0f * (1.0f - vignette * 0.5f * y * y)));
+    const uint8_t* src = small.ptr<uint8_t>(r);
+    uint8_t* dst = bgr.ptr<uint8_t>(r);
+    for (int c = 0; c < w; ++c) {
+      const uint32_t alpha = shadows ? src[4 * c + 3] : 255u;
+      // row · col · alpha in units of 2^16 · 255; scaled to 2^8 for the channel multiply.
+      const uint32_t gain = (row_gain * col_gain[c] * alpha + (255u << 7)) / (255u << 8);
+      dst[3 * c + 0] = static_cast<uint8_t>((src[4 * c + 2] * gain + 128) >> 8);  // RGBA → BGR
+      dst[3 * c + 1] = static_cast<uint8_t>((src[4 * c + 1] * gain + 128) >> 8);
+      dst[3 * c + 2] = static_cast<uint8_t>((src[4 * c + 0] * gain + 128) >> 8);
+    }
+  }
+  return bgr;
+}
+
+// ------------------------------------------------------------------------------------------------
 // Helpers
 
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& p_WEye, const Eigen::Vector3d& p_WTarget,
@@ -564,31 +852,7 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& p_WEye, const Eigen::Vector3d& p
   return X_WC;
 }
 
-void WritePng(const cv::Mat& image, const std::string& path) {
-  const int depth = image.depth();
-  const int channels = image.channels();
-  const bool supported = !image.empty() && image.dims == 2 &&
-                         ((depth == CV_8U && (channels == 1 || channels == 3 || channels == 4)) ||
-                          (depth == CV_16U && (channels == 1 || channels == 3 || channels == 4)));
-  if (!supported) {
-    throw std::runtime_error("WritePng: unsupported or empty image for '" + path +
-                             "' (need CV_8U or CV_16U with 1, 3 or 4 channels)");
-  }
-  std::vector<uchar> bytes;
-  try {
-    if (!cv::imencode(".png", image, bytes)) {
-      throw std::runtime_error("WritePng: PNG encoding failed for '" + path + "'");
-    }
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error("WritePng: PNG encoding failed for '" + path + "': " + e.what());
-  }
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) throw std::runtime_error("WritePng: cannot open '" + path + "' for writing");
-  file.write(reinterpret_cast<const char*>(bytes.data()),
-             static_cast<std::streamsize>(bytes.size()));
-  file.close();
-  if (!file) throw std::runtime_error("WritePng: failed writing '" + path + "'");
-}
+// WritePng is in png_writer.cc, beside its asynchronous form.
 
 cv::Mat DepthToMillimetres16(const cv::Mat& depth_m) {
   if (depth_m.type() != CV_32FC1) {

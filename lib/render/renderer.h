@@ -58,6 +58,15 @@ struct RenderItem {
   Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
   Eigen::Vector3f rgb = Eigen::Vector3f(0.7f, 0.7f, 0.7f);
   int segmentation_id = -1;
+  /// Material, used by RenderPhoto only (Render keeps its fixed material): the specular
+  /// reflectance (fraction of white, in [0, 1]) and the Phong exponent in [0, 128].
+  float specular = 0.30f;
+  float shininess = 32.0f;
+  /// RenderPhoto only: the item receives the drop shadows (give it the faces lying in the shadow
+  /// plane, e.g. a table's top) and casts none itself; other items cast them if casts_shadow (not
+  /// for geometry below the plane, e.g. a table's sides, whose flattened image would cover it).
+  bool shadow_receiver = false;
+  bool casts_shadow = true;
 };
 
 /// Largest segmentation id the 24-bit colour encoding can carry.
@@ -100,6 +109,41 @@ struct RenderOutput {
   cv::Mat segmentation;
 };
 
+/// How RenderPhoto makes a "lab photograph" of a Scene (the scene's own background and light
+/// settings are not used). Directions are expressed relative to the camera's view so that every
+/// camera sees its subject lit the same way: "left", "behind" and "forward" are the camera's, taken
+/// horizontally (perpendicular to W's z), "up" is W's z.
+struct PhotoStyle {
+  /// Supersampling factor in [1, 4]: the scene is rendered at (about) factor × the width and the
+  /// height and area-averaged down (anti-aliasing); 1.5 averages 2.25 samples per pixel.
+  double supersample = 2;
+  /// Vertical gradient behind the scene (the lab's back wall), top and bottom rows, RGB in [0, 1].
+  Eigen::Vector3f backdrop_top = Eigen::Vector3f(0.80f, 0.82f, 0.85f);
+  Eigen::Vector3f backdrop_bottom = Eigen::Vector3f(0.55f, 0.57f, 0.60f);
+  /// Key light: comes from (left, behind, up) = key_from (it travels the opposite way); it casts the
+  /// shadows. Fill: weaker, from the other side, no highlights. Rim: from behind the subject, for
+  /// edges that stand out from the backdrop. Intensities are fractions of white.
+  Eigen::Vector3d key_from = Eigen::Vector3d(0.6, -0.35, 2.0);
+  Eigen::Vector3d fill_from = Eigen::Vector3d(-1.0, -0.4, 0.5);
+  Eigen::Vector3d rim_from = Eigen::Vector3d(0.2, 1.0, 0.8);
+  float key_intensity = 0.62f;
+  float fill_intensity = 0.24f;
+  float rim_intensity = 0.30f;
+  float ambient = 0.20f;
+  /// Drop shadows of the casting items, projected along the key light onto the plane z = shadow_z_W
+  /// (metres, in W) wherever a shadow_receiver item is visible: each shadowed pixel keeps
+  /// 1 − shadow_strength of its colour. Soft: the key light is a disc of angular radius
+  /// shadow_softness_rad sampled in shadow_samples ∈ [1, 8] directions, so a penumbra widens with
+  /// the caster's height above the plane.
+  bool shadows = true;
+  double shadow_z_W = 0.0;
+  float shadow_strength = 0.40f;
+  double shadow_softness_rad = 0.03;
+  int shadow_samples = 3;
+  /// Darkening of the image corners (a lens's vignetting): the corners keep 1 − vignette.
+  float vignette = 0.12f;
+};
+
 class OsmesaContext;
 
 /// Renders `scene` from a camera with pose X_WC (pose of C in W; C in the OpenCV convention) and
@@ -117,6 +161,14 @@ RenderOutput Render(OsmesaContext& context, const Scene& scene, const Eigen::Iso
 void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometry3d& X_WC,
                 const CameraIntrinsics& intrinsics, const RenderRequest& request,
                 RenderOutput* output);
+
+/// A lit, shaded, anti-aliased colour image of `scene` (CV_8UC3, BGR, intrinsics.width ×
+/// height) from the camera X_WC, styled by `style`: backdrop gradient, three-point lighting,
+/// per-item specular, drop shadows onto the receivers, vignetting. For looking at, not measuring:
+/// Render's images are the measurements. Uses its own framebuffer in `context` (the one Render
+/// uses is left as it is). Throws as Render does, and std::invalid_argument on a bad style.
+cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Isometry3d& X_WC,
+                    const CameraIntrinsics& intrinsics, const PhotoStyle& style = {});
 
 /// An OSMesa (software OpenGL) context with its own offscreen framebuffer of width × height pixels
 /// (RGBA8 colour, 32-bit float depth; the OSMesa context itself is created with a compatibility
@@ -163,6 +215,8 @@ class OsmesaContext {
                              const CameraIntrinsics&, const RenderRequest&);
   friend void RenderInto(OsmesaContext&, const Scene&, const Eigen::Isometry3d&,
                          const CameraIntrinsics&, const RenderRequest&, RenderOutput*);
+  friend cv::Mat RenderPhoto(OsmesaContext&, const Scene&, const Eigen::Isometry3d&,
+                             const CameraIntrinsics&, const PhotoStyle&);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -13,10 +13,15 @@ namespace kpam2::viz {
 class WorldScene {
  public:
   // Builds meshes for everything in `world` now. Bodies added or attached later need a new one.
+  // A body named "table" is split into its top (the drop shadows' receiver, see
+  // render::PhotoStyle) and its sides, drawn darker so that its edge reads as an edge.
   explicit WorldScene(const sim::World& world);
   // The scene at the world's current state. Segmentation ids: robot links 1000 + link index,
-  // bodies their body id.
+  // bodies their body id. Materials: painted metal for the arm, satin plastic/metal for the
+  // objects, matte wood for the table.
   render::Scene Calc(const sim::World& world) const;
+  // Height in W (metres) of the table's top, where shadows fall; 0 without a table.
+  double table_top_z_W() const { return table_top_z_W_; }
 
  private:
   struct Item {
@@ -25,8 +30,13 @@ class WorldScene {
     Isometry3 X_LG;        // geometry in its link/body frame
     std::shared_ptr<render::TriangleMesh> mesh;
     Eigen::Vector3f rgb;
+    float specular = 0.3f;
+    float shininess = 32;
+    bool shadow_receiver = false;
+    bool casts_shadow = true;
   };
   std::vector<Item> items_;
+  double table_top_z_W_ = 0;
 };
 
 // A camera that sees the arm's workspace in front of the base from the front-left, lab style.
