@@ -73,11 +73,12 @@ int RunGallery(const std::string& scenario_path, const std::string& out_dir) {
     X_WO.translation() = Vector3(0, 0.5 * gap, fixture_height + 0.01);
 
     render::Scene scene;
-    scene.background = Eigen::Vector3f(0.93f, 0.94f, 0.96f);
     render::RenderItem g;
     g.mesh = &ground;
     g.X_WM.translation() = Vector3(0, 0, -0.005);
     g.rgb = Eigen::Vector3f(0.78f, 0.76f, 0.72f);
+    g.specular = 0.05f;
+    g.shadow_receiver = true;  // its top; its sides are out of view
     scene.items.push_back(g);
     render::RenderItem h;
     h.mesh = &hole_mesh;
@@ -97,8 +98,12 @@ int RunGallery(const std::string& scenario_path, const std::string& out_dir) {
     const Vector3 target(0, 0, 0.5 * (fixture_height + fixture_height + 0.01 + peg_len));
     const double distance = 2.2 * std::max(gap + reach, peg_len + fixture_height);
     const Vector3 eye = target + distance * Vector3(0.80, -0.35, 0.48).normalized();
-    const render::RenderOutput out = render::Render(context, scene, render::LookAt(eye, target), intrinsics, {true, false, false});
-    cv::Mat tile = out.rgb.clone();
+    render::PhotoStyle style;
+    style.backdrop_top = Eigen::Vector3f(0.93f, 0.94f, 0.96f);
+    style.backdrop_bottom = Eigen::Vector3f(0.80f, 0.81f, 0.84f);
+    style.shadow_z_W = 0;
+    style.shadow_samples = 8;  // not timed: the smoothest penumbra
+    cv::Mat tile = render::RenderPhoto(context, scene, render::LookAt(eye, target), intrinsics, style);
     cv::putText(tile, spec.name + (spec.tuned_on ? " (tuned on)" : ""), cv::Point(12, size - 16), cv::FONT_HERSHEY_SIMPLEX,
                 0.6, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
     render::WritePng(tile, out_dir + "/" + spec.name + ".png");

@@ -92,6 +92,11 @@ TaskView DefaultTaskView(const std::string& task) {
     v.eye_H = Vector3(0.34, -0.40, 0.19);
     v.fov_y_deg = 38;
   }
+  if (task == "whiteboard_wiping") {  // a board lying on the table, a ~300 mm strip wiped: from the side, ~45° down, farther
+    v.target_H = Vector3(0, 0, 0.03);
+    v.eye_H = Vector3(0.22, -0.38, 0.44);
+    v.fov_y_deg = 45;
+  }
   if (task == "lego_block") {  // close, low and from the brick's end: the fingers hold its sides
     v.target_H = Vector3(0, 0, 0.008);
     v.eye_H = Vector3(0.10, -0.014, 0.058);

@@ -653,6 +653,8 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glDepthRange(0.0, 1.0);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glStencilMask(0xff);
+  glShadeModel(GL_SMOOTH);
+  glEnable(GL_DEPTH_TEST);
   glFrontFace(GL_CW);  // P mirrors y; see GlProjection
   glCullFace(GL_BACK);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -792,6 +794,9 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glEnd();
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);
+  // Leave the state Render does not set as Render expects it.
+  glDisable(GL_LIGHT2);
+  glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, GL_FALSE);
 
   im.photo_rgba.resize(static_cast<size_t>(W) * H * 4);
   glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, im.photo_rgba.data());
