@@ -117,7 +117,7 @@ void BM_RenderPhoto640x480(benchmark::State& state) {
     benchmark::DoNotOptimize(rgb.data);
   }
 }
-BENCHMARK(BM_RenderPhoto640x480)->Args({2, 0})->Args({3, 0})->Args({4, 0})->Args({3, 1})->Args({3, 2})->Args({3, 4})->Args({4, 4})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderPhoto640x480)->Args({2, 0})->Args({2, 4})->Args({4, 0})->Args({4, 4})->Unit(benchmark::kMillisecond);
 
 // What the simulation thread pays for a keyframe PNG with the background writer (the copy and
 // the queueing; the encoding overlaps with the next frames), flushed every 8 frames.

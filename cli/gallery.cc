@@ -102,7 +102,9 @@ int RunGallery(const std::string& scenario_path, const std::string& out_dir) {
     style.backdrop_top = Eigen::Vector3f(0.93f, 0.94f, 0.96f);
     style.backdrop_bottom = Eigen::Vector3f(0.80f, 0.81f, 0.84f);
     style.shadow_z_W = 0;
-    style.shadow_samples = 8;  // not timed: the smoothest penumbra
+    style.supersample = 2;     // not timed: true anti-aliasing and the smoothest penumbra
+    style.edge_smoothing = false;
+    style.shadow_samples = 8;
     cv::Mat tile = render::RenderPhoto(context, scene, render::LookAt(eye, target), intrinsics, style);
     cv::putText(tile, spec.name + (spec.tuned_on ? " (tuned on)" : ""), cv::Point(12, size - 16), cv::FONT_HERSHEY_SIMPLEX,
                 0.6, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);

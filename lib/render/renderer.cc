@@ -659,8 +659,8 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glCullFace(GL_BACK);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glClearColor(0, 0, 0, 1);
-  glClearStencil(0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  glClearStencil(0xff);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
   glEnable(GL_DEPTH_TEST);
   glMatrixMode(GL_PROJECTION);
@@ -704,10 +704,7 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, black);
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_NORMAL_ARRAY);
-  // With shadows, the stencil keeps 0xff where a receiver is the visible surface, 0 elsewhere.
   const bool shadows = style.shadows && to_key_W.z() > 1e-3 && style.shadow_strength > 0;
-  if (shadows) glEnable(GL_STENCIL_TEST);
-  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
   bool culling = false;
   for (const RenderItem& item : scene.items) {
     if (item.mesh->closed != culling) {
@@ -718,7 +715,6 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
         glDisable(GL_CULL_FACE);
       }
     }
-    glStencilFunc(GL_ALWAYS, item.shadow_receiver ? 0xff : 0, 0xff);
     const float sp = std::clamp(item.specular, 0.0f, 1.0f);
     const GLfloat specular[] = {sp, sp, sp, 1.0f};
     glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, specular);
@@ -731,7 +727,7 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glDisableClientState(GL_NORMAL_ARRAY);
   glDisable(GL_COLOR_MATERIAL);
   glDisable(GL_LIGHTING);
-  glDisable(GL_CULL_FACE);  // flattening turns some triangles over
+  glDisable(GL_CULL_FACE);
 
   // Drop shadows, soft: for each of `samples` light directions spread over the key light's disc,
   // the casters flattened onto the shadow plane multiply the alpha of the receiver's visible pixels
@@ -739,10 +735,33 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   // when hit in pass i), so that overlapping casters do not darken twice. The colours are
   // multiplied by their alpha below, after downsampling.
   if (shadows) {
+    // Which items cast: not the receivers, and only those reaching below shadow_max_height_m.
+    std::vector<bool> casts(scene.items.size(), false);
+    for (size_t i = 0; i < scene.items.size(); ++i) {
+      const RenderItem& item = scene.items[i];
+      if (item.shadow_receiver || !item.casts_shadow) continue;
+      const Eigen::RowVector3f z_row = item.X_WM.linear().row(2).cast<float>();
+      const float z0 = static_cast<float>(item.X_WM.translation().z() - style.shadow_z_W);
+      const float limit = static_cast<float>(style.shadow_max_height_m);
+      for (const Eigen::Vector3f& p_MV : item.mesh->vertices) {
+        if (z_row.dot(p_MV) + z0 < limit) {
+          casts[i] = true;
+          break;
+        }
+      }
+    }
     const int samples = std::clamp(style.shadow_samples, 1, 8);
     const Eigen::Vector3d a_W = to_key_W.unitOrthogonal(), b_W = to_key_W.cross(a_W);
     const float strength = std::clamp(style.shadow_strength, 0.0f, 0.999f);
-    glDisable(GL_DEPTH_TEST);
+    // Only where the visible surface lies in the shadow plane (or behind it): the flattened
+    // casters are drawn at the plane, pulled slightly towards the camera, against the depth
+    // buffer, which they leave as it is.
+    glDepthMask(GL_FALSE);
+    glDepthFunc(GL_LEQUAL);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(-2.0f, -4.0f);
+    glClear(GL_STENCIL_BUFFER_BIT);  // cleared to 0xff: every pass's bit set
+    glEnable(GL_STENCIL_TEST);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
     glEnable(GL_BLEND);
     glBlendFunc(GL_ZERO, GL_SRC_ALPHA);
@@ -758,16 +777,26 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
       glStencilMask(bit);
       glStencilFunc(GL_EQUAL, 0xff, bit);
       for (const RenderItem& item : scene.items) {
-        if (item.shadow_receiver || !item.casts_shadow) continue;
+        if (!casts[&item - scene.items.data()]) continue;
+        // Of a closed mesh, the faces turned towards the light cover its shadow once; flattened,
+        // they still face the camera above the plane, while the others turn over and are culled.
+        if (item.mesh->closed) {
+          glEnable(GL_CULL_FACE);
+        } else {
+          glDisable(GL_CULL_FACE);
+        }
         const Eigen::Matrix4d modelview = view * S * item.X_WM.matrix();
         glLoadMatrixd(modelview.data());
         DrawMesh(*item.mesh, false);
       }
+      glDisable(GL_CULL_FACE);
     }
     glStencilMask(0xff);
     glDisable(GL_BLEND);
+    glDisable(GL_POLYGON_OFFSET_FILL);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    glEnable(GL_DEPTH_TEST);
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_LESS);
   }
   glDisable(GL_STENCIL_TEST);
   glDisableClientState(GL_VERTEX_ARRAY);
@@ -831,6 +860,17 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
       dst[3 * c + 1] = static_cast<uint8_t>((src[4 * c + 1] * gain + 128) >> 8);
       dst[3 * c + 2] = static_cast<uint8_t>((src[4 * c + 0] * gain + 128) >> 8);
     }
+  }
+  if (style.edge_smoothing) {
+    // Where the 3 × 3 neighbourhood's luminance spans more than the threshold (a silhouette or a
+    // crease, jagged at one sample per pixel), the pixel becomes the 3 × 3 binomial mean of its
+    // neighbourhood: a cheap stand-in for supersampling.
+    cv::Mat grey, spread, edges, smooth;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    cv::morphologyEx(grey, spread, cv::MORPH_GRADIENT, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    cv::threshold(spread, edges, style.edge_threshold, 255, cv::THRESH_BINARY);
+    cv::GaussianBlur(bgr, smooth, cv::Size(3, 3), 0);
+    smooth.copyTo(bgr, edges);
   }
   return bgr;
 }

@@ -115,8 +115,13 @@ struct RenderOutput {
 /// horizontally (perpendicular to W's z), "up" is W's z.
 struct PhotoStyle {
   /// Supersampling factor in [1, 4]: the scene is rendered at (about) factor × the width and the
-  /// height and area-averaged down (anti-aliasing); 1.5 averages 2.25 samples per pixel.
-  double supersample = 2;
+  /// height and area-averaged down (anti-aliasing; 2 costs about 3× the time of 1 on llvmpipe).
+  double supersample = 1;
+  /// Smooths the final image's edges (where the luminance in a 3 × 3 neighbourhood spans more than
+  /// edge_threshold, in 8-bit steps) with a 3 × 3 binomial filter: anti-aliasing for a fraction of
+  /// supersampling's cost.
+  bool edge_smoothing = true;
+  int edge_threshold = 24;
   /// Vertical gradient behind the scene (the lab's back wall), top and bottom rows, RGB in [0, 1].
   Eigen::Vector3f backdrop_top = Eigen::Vector3f(0.80f, 0.82f, 0.85f);
   Eigen::Vector3f backdrop_bottom = Eigen::Vector3f(0.55f, 0.57f, 0.60f);
@@ -139,7 +144,10 @@ struct PhotoStyle {
   double shadow_z_W = 0.0;
   float shadow_strength = 0.40f;
   double shadow_softness_rad = 0.03;
-  int shadow_samples = 3;
+  /// Items all of whose vertices are higher than this above the plane (metres) cast no shadow: in
+  /// a lab's diffuse light, what is far above the table leaves only a faint, wide shade.
+  double shadow_max_height_m = 0.30;
+  int shadow_samples = 4;
   /// Darkening of the image corners (a lens's vignetting): the corners keep 1 − vignette.
   float vignette = 0.12f;
 };

@@ -1,6 +1,6 @@
 // Tests for RenderPhoto (lib/render/renderer.h): facts of the "lab photograph" — drop shadows
 // darken the receiver (and only it) on the side away from the key light, supersampled edges have
-// intermediate values, the backdrop is a vertical gradient — and that it leaves Render's
+// intermediate values (so do edge-smoothed ones), the backdrop is a vertical gradient — and that it leaves Render's
 // measurement images alone.
 #include <cmath>
 #include <memory>
@@ -98,7 +98,7 @@ TEST_F(PhotoTest, DropShadowDarkensOnlyTheReceiverAwayFromTheKeyLight) {
 }
 
 // A flat-lit face on a black backdrop, its edges slanted: rendered at 1× every pixel is either
-// backdrop or face; supersampled, the edge pixels take values in between.
+// backdrop or face; supersampled or edge-smoothed, the edge pixels take values in between.
 TEST_F(PhotoTest, SupersamplingAntiAliasesEdges) {
   const TriangleMesh plate = MakeBoxMesh({0.5, 0.5, 0.01});
   Scene scene;
@@ -113,8 +113,9 @@ TEST_F(PhotoTest, SupersamplingAntiAliasesEdges) {
   const CameraIntrinsics k = CameraIntrinsics::FromVerticalFov(160, 120, 40 * kPi / 180);
   // Camera at W's origin looking along W's z (OpenCV convention: C = W), straight up: the lights
   // take their bearings from the image's up instead of the horizontal view direction.
-  const auto intermediate = [&](double supersample) {
+  const auto intermediate = [&](double supersample, bool edge_smoothing) {
     style.supersample = supersample;
+    style.edge_smoothing = edge_smoothing;
     const cv::Mat rgb = RenderPhoto(*context_, scene, Eigen::Isometry3d::Identity(), k, style);
     const int face = Brightness(rgb, 60, 80);
     EXPECT_GT(face, 100);  // lit by the fill and ambient light (the key is behind it)
@@ -127,8 +128,16 @@ TEST_F(PhotoTest, SupersamplingAntiAliasesEdges) {
     }
     return count;
   };
-  EXPECT_LE(intermediate(1), 4);
-  EXPECT_GT(intermediate(2), 100);  // over half of the ~4 × 55 edge pixels
+  EXPECT_LE(intermediate(1, false), 4);
+  EXPECT_GT(intermediate(2, false), 100);  // over half of the ~4 × 55 edge pixels
+  // Edge smoothing at one sample per pixel blends the same edges, and leaves the face's flat
+  // middle as it is.
+  EXPECT_GT(intermediate(1, true), 100);
+  style.edge_smoothing = false;
+  const cv::Mat sharp = RenderPhoto(*context_, scene, Eigen::Isometry3d::Identity(), k, style);
+  style.edge_smoothing = true;
+  const cv::Mat smoothed = RenderPhoto(*context_, scene, Eigen::Isometry3d::Identity(), k, style);
+  EXPECT_EQ(sharp.at<cv::Vec3b>(60, 80), smoothed.at<cv::Vec3b>(60, 80));
 }
 
 TEST_F(PhotoTest, BackdropIsAVerticalGradient) {
