@@ -87,9 +87,14 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
 
 TaskView DefaultTaskView(const std::string& task) {
   TaskView v;
-  if (task == "peg_hole" || task == "usb_port") {  // the hole block, the peg above it, the fingers and the gripper
+  if (task == "peg_hole") {  // the hole block, the peg above it, the fingers and the gripper
     v.target_H = Vector3(0, 0, 0.06);
     v.eye_H = Vector3(0.34, -0.40, 0.19);
+    v.fov_y_deg = 38;
+  }
+  if (task == "usb_port") {  // as for peg_hole, closer: the port and the drive are small
+    v.target_H = Vector3(0, 0, 0.04);
+    v.eye_H = Vector3(0.19, -0.23, 0.12);
     v.fov_y_deg = 38;
   }
   if (task == "whiteboard_wiping") {  // a board lying on the table, a ~300 mm strip wiped: from the side, ~45° down, farther

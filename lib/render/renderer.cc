@@ -175,8 +175,8 @@ struct OsmesaContext::Impl {
   PFNGLBINDRENDERBUFFERPROC BindRenderbuffer = nullptr;
   PFNGLRENDERBUFFERSTORAGEPROC RenderbufferStorage = nullptr;
 
-  // RenderPhoto's framebuffer (colour and packed depth-stencil, the stencil marking where shadows
-  // may fall), made at its first use and sized for the supersampled image.
+  // RenderPhoto's framebuffer (colour and packed depth-stencil, the stencil letting each shadow
+  // pass darken a pixel once), made at its first use and sized for the supersampled image.
   GLuint photo_fbo = 0;
   GLuint photo_colour_rb = 0;
   GLuint photo_depth_stencil_rb = 0;
@@ -730,7 +730,7 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glDisable(GL_CULL_FACE);
 
   // Drop shadows, soft: for each of `samples` light directions spread over the key light's disc,
-  // the casters flattened onto the shadow plane multiply the alpha of the receiver's visible pixels
+  // the casters flattened onto the shadow plane multiply the alpha of the pixels seen in the plane
   // by (1 − strength)^(1/samples), each pixel at most once per direction (stencil bit i, cleared
   // when hit in pass i), so that overlapping casters do not darken twice. The colours are
   // multiplied by their alpha below, after downsampling.

@@ -62,9 +62,9 @@ struct RenderItem {
   /// reflectance (fraction of white, in [0, 1]) and the Phong exponent in [0, 128].
   float specular = 0.30f;
   float shininess = 32.0f;
-  /// RenderPhoto only: the item receives the drop shadows (give it the faces lying in the shadow
-  /// plane, e.g. a table's top) and casts none itself; other items cast them if casts_shadow (not
-  /// for geometry below the plane, e.g. a table's sides, whose flattened image would cover it).
+  /// RenderPhoto only: a shadow receiver (the faces lying in the shadow plane, e.g. a table's top)
+  /// casts no shadow; other items cast them if casts_shadow (unset it for geometry below the
+  /// plane, e.g. a table's sides, whose flattened image would cover the whole table).
   bool shadow_receiver = false;
   bool casts_shadow = true;
 };
@@ -136,8 +136,8 @@ struct PhotoStyle {
   float rim_intensity = 0.30f;
   float ambient = 0.20f;
   /// Drop shadows of the casting items, projected along the key light onto the plane z = shadow_z_W
-  /// (metres, in W) wherever a shadow_receiver item is visible: each shadowed pixel keeps
-  /// 1 − shadow_strength of its colour. Soft: the key light is a disc of angular radius
+  /// (metres, in W), darkening what is seen in that plane (or beyond it: keep the receiver larger
+  /// than the shadows): each shadowed pixel keeps 1 − shadow_strength of its colour. Soft: the key light is a disc of angular radius
   /// shadow_softness_rad sampled in shadow_samples ∈ [1, 8] directions, so a penumbra widens with
   /// the caster's height above the plane.
   bool shadows = true;
@@ -172,7 +172,7 @@ void RenderInto(OsmesaContext& context, const Scene& scene, const Eigen::Isometr
 
 /// A lit, shaded, anti-aliased colour image of `scene` (CV_8UC3, BGR, intrinsics.width ×
 /// height) from the camera X_WC, styled by `style`: backdrop gradient, three-point lighting,
-/// per-item specular, drop shadows onto the receivers, vignetting. For looking at, not measuring:
+/// per-item specular, drop shadows onto the shadow plane, vignetting, edge smoothing. For looking at, not measuring:
 /// Render's images are the measurements. Uses its own framebuffer in `context` (the one Render
 /// uses is left as it is). Throws as Render does, and std::invalid_argument on a bad style.
 cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Isometry3d& X_WC,
