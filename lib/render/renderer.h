@@ -132,7 +132,7 @@ struct PhotoStyle {
   Eigen::Vector3d fill_from = Eigen::Vector3d(-1.0, -0.4, 0.5);
   Eigen::Vector3d rim_from = Eigen::Vector3d(0.2, 1.0, 0.8);
   float key_intensity = 0.62f;
-  float fill_intensity = 0.24f;
+  float fill_intensity = 0.32f;
   float rim_intensity = 0.30f;
   float ambient = 0.20f;
   /// Drop shadows of the casting items, projected along the key light onto the plane z = shadow_z_W
@@ -147,7 +147,7 @@ struct PhotoStyle {
   /// Items all of whose vertices are higher than this above the plane (metres) cast no shadow: in
   /// a lab's diffuse light, what is far above the table leaves only a faint, wide shade.
   double shadow_max_height_m = 0.30;
-  int shadow_samples = 4;
+  int shadow_samples = 3;
   /// Darkening of the image corners (a lens's vignetting): the corners keep 1 − vignette.
   float vignette = 0.12f;
 };
