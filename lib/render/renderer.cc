@@ -183,6 +183,7 @@ struct OsmesaContext::Impl {
   int photo_width = 0;
   int photo_height = 0;
   std::vector<GLubyte> photo_rgba;
+  std::vector<uint8_t> photo_scratch;  // SmoothEdges'
 
   // Binds RenderPhoto's framebuffer, (re)allocated for w × h. Context must be current.
   void BindPhotoFramebuffer(int w, int h) {
@@ -616,6 +617,61 @@ void SetDirectionalLight(GLenum light, const Eigen::Vector3d& to_light_W, float 
   glLightfv(light, GL_SPECULAR, s);
 }
 
+
+// Where the luminance in a pixel's 3 × 3 neighbourhood spans more than `threshold` (a silhouette
+// or a crease, jagged at one sample per pixel), replaces the pixel of the CV_8UC3 `image` by the
+// 3 × 3 binomial mean of its neighbourhood (of the unsmoothed image); border pixels stay.
+// Written out rather than with OpenCV filters, whose thread pool costs more than the work on an
+// image this small. `scratch` is reused between calls.
+void SmoothEdges(int threshold, std::vector<uint8_t>* scratch, cv::Mat* image) {
+  const int w = image->cols, h = image->rows;
+  if (w < 3 || h < 3) return;
+  const size_t n = static_cast<size_t>(w) * h;
+  scratch->resize(3 * n + 6 * static_cast<size_t>(w));
+  uint8_t* luma = scratch->data();
+  uint8_t* row_min = luma + n;  // min and max over each pixel's row neighbours
+  uint8_t* row_max = row_min + n;
+  uint8_t* out_rows = row_max + n;  // two smoothed rows: the current one and the one before
+  for (int r = 0; r < h; ++r) {
+    const uint8_t* p = image->ptr<uint8_t>(r);
+    uint8_t* y = luma + static_cast<size_t>(r) * w;
+    for (int c = 0; c < w; ++c) y[c] = static_cast<uint8_t>((29 * p[3 * c] + 150 * p[3 * c + 1] + 77 * p[3 * c + 2]) >> 8);
+    uint8_t* lo = row_min + static_cast<size_t>(r) * w;
+    uint8_t* hi = row_max + static_cast<size_t>(r) * w;
+    lo[0] = hi[0] = y[0];
+    lo[w - 1] = hi[w - 1] = y[w - 1];
+    for (int c = 1; c < w - 1; ++c) {
+      lo[c] = std::min(y[c - 1], std::min(y[c], y[c + 1]));
+      hi[c] = std::max(y[c - 1], std::max(y[c], y[c + 1]));
+    }
+  }
+  // Smoothed row r goes back into the image once row r + 1 is done (which reads row r as it was).
+  uint8_t* previous = out_rows;
+  uint8_t* current = out_rows + 3 * static_cast<size_t>(w);
+  for (int r = 1; r < h - 1; ++r) {
+    const uint8_t* above = image->ptr<uint8_t>(r - 1);
+    const uint8_t* here = image->ptr<uint8_t>(r);
+    const uint8_t* below = image->ptr<uint8_t>(r + 1);
+    std::memcpy(current, here, 3 * static_cast<size_t>(w));
+    const size_t i0 = static_cast<size_t>(r) * w;
+    for (int c = 1; c < w - 1; ++c) {
+      const size_t i = i0 + c;
+      const int lo = std::min(row_min[i - w], std::min(row_min[i], row_min[i + w]));
+      const int hi = std::max(row_max[i - w], std::max(row_max[i], row_max[i + w]));
+      if (hi - lo <= threshold) continue;
+      for (int ch = 0; ch < 3; ++ch) {
+        const int k = 3 * c + ch;
+        const int sum = above[k - 3] + 2 * above[k] + above[k + 3] + 2 * (here[k - 3] + 2 * here[k] + here[k + 3]) +
+                        below[k - 3] + 2 * below[k] + below[k + 3];
+        current[k] = static_cast<uint8_t>((sum + 8) >> 4);
+      }
+    }
+    if (r > 1) std::memcpy(image->ptr<uint8_t>(r - 1), previous, 3 * static_cast<size_t>(w));
+    std::swap(previous, current);
+  }
+  std::memcpy(image->ptr<uint8_t>(h - 2), previous, 3 * static_cast<size_t>(w));
+}
+
 }  // namespace
 
 cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Isometry3d& X_WC,
@@ -839,13 +895,15 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
     cv::resize(big, small, cv::Size(w, h), 0, 0, cv::INTER_AREA);
   }
   // Vignetting, gain 1 − vignette · r² with r = 1 at the corners, times the shadows' alpha, in
-  // 8-bit fixed point (gains ≤ 1, so no channel overflows).
+  // fixed point without divisions (gains ≤ 1, so no channel overflows): the vignette in units of
+  // 2^-8, alpha / 255 as alpha · 257 / 2^16.
   std::vector<uint32_t> col_gain(w);
   const float vignette = std::clamp(style.vignette, 0.0f, 1.0f);
   for (int c = 0; c < w; ++c) {
     const float x = (c - 0.5f * (w - 1)) / (0.5f * w);
     col_gain[c] = static_cast<uint32_t>(std::lround(256.0f * (1.0f - vignette * 0.5f * x * x)));
   }
+  std::vector<uint32_t> gain(w);
   cv::Mat bgr(h, w, CV_8UC3);
   for (int r = 0; r < h; ++r) {
     const float y = (r - 0.5f * (h - 1)) / (0.5f * h);
@@ -853,25 +911,16 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
     const uint8_t* src = small.ptr<uint8_t>(r);
     uint8_t* dst = bgr.ptr<uint8_t>(r);
     for (int c = 0; c < w; ++c) {
-      const uint32_t alpha = shadows ? src[4 * c + 3] : 255u;
-      // row · col · alpha in units of 2^16 · 255; scaled to 2^8 for the channel multiply.
-      const uint32_t gain = (row_gain * col_gain[c] * alpha + (255u << 7)) / (255u << 8);
-      dst[3 * c + 0] = static_cast<uint8_t>((src[4 * c + 2] * gain + 128) >> 8);  // RGBA → BGR
-      dst[3 * c + 1] = static_cast<uint8_t>((src[4 * c + 1] * gain + 128) >> 8);
-      dst[3 * c + 2] = static_cast<uint8_t>((src[4 * c + 0] * gain + 128) >> 8);
+      const uint32_t vignette_gain = (row_gain * col_gain[c] + 128) >> 8;  // ≤ 256
+      gain[c] = shadows ? (vignette_gain * src[4 * c + 3] * 257u) >> 16 : vignette_gain;
+    }
+    for (int c = 0; c < w; ++c) {
+      dst[3 * c + 0] = static_cast<uint8_t>((src[4 * c + 2] * gain[c] + 128) >> 8);  // RGBA → BGR
+      dst[3 * c + 1] = static_cast<uint8_t>((src[4 * c + 1] * gain[c] + 128) >> 8);
+      dst[3 * c + 2] = static_cast<uint8_t>((src[4 * c + 0] * gain[c] + 128) >> 8);
     }
   }
-  if (style.edge_smoothing) {
-    // Where the 3 × 3 neighbourhood's luminance spans more than the threshold (a silhouette or a
-    // crease, jagged at one sample per pixel), the pixel becomes the 3 × 3 binomial mean of its
-    // neighbourhood: a cheap stand-in for supersampling.
-    cv::Mat grey, spread, edges, smooth;
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    cv::morphologyEx(grey, spread, cv::MORPH_GRADIENT, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
-    cv::threshold(spread, edges, style.edge_threshold, 255, cv::THRESH_BINARY);
-    cv::GaussianBlur(bgr, smooth, cv::Size(3, 3), 0);
-    smooth.copyTo(bgr, edges);
-  }
+  if (style.edge_smoothing) SmoothEdges(style.edge_threshold, &im.photo_scratch, &bgr);
   return bgr;
 }
 
