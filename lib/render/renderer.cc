@@ -858,12 +858,11 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glDisableClientState(GL_VERTEX_ARRAY);
 
   // The backdrop, last, where nothing else was drawn (depth still cleared, 1): a full-screen quad
-  // on the far plane. Window row 0 is image row 0 (the top), and with identity matrices
+  // just in front of the far plane, in the lit pass's depth state (one shader variant fewer for
+  // llvmpipe to compile). Window row 0 is image row 0 (the top), and with identity matrices
   // y_ndc = −1 lands on it.
   glDisable(GL_LIGHTING);
   glDisable(GL_CULL_FACE);
-  glDepthFunc(GL_LEQUAL);
-  glDepthMask(GL_FALSE);
   glShadeModel(GL_SMOOTH);
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
@@ -871,14 +870,13 @@ cv::Mat RenderPhoto(OsmesaContext& context, const Scene& scene, const Eigen::Iso
   glLoadIdentity();
   glBegin(GL_QUADS);
   glColor4f(style.backdrop_top.x(), style.backdrop_top.y(), style.backdrop_top.z(), 1.0f);
-  glVertex3f(-1, -1, 1);
-  glVertex3f(1, -1, 1);
+  const float z_far = 1.0f - 1e-5f;  // window depth 1 − 5e-6: in front of the cleared 1
+  glVertex3f(-1, -1, z_far);
+  glVertex3f(1, -1, z_far);
   glColor4f(style.backdrop_bottom.x(), style.backdrop_bottom.y(), style.backdrop_bottom.z(), 1.0f);
-  glVertex3f(1, 1, 1);
-  glVertex3f(-1, 1, 1);
+  glVertex3f(1, 1, z_far);
+  glVertex3f(-1, 1, z_far);
   glEnd();
-  glDepthMask(GL_TRUE);
-  glDepthFunc(GL_LESS);
   // Leave the state Render does not set as Render expects it.
   glDisable(GL_LIGHT2);
   glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, GL_FALSE);

@@ -147,7 +147,7 @@ struct PhotoStyle {
   /// Items all of whose vertices are higher than this above the plane (metres) cast no shadow: in
   /// a lab's diffuse light, what is far above the table leaves only a faint, wide shade.
   double shadow_max_height_m = 0.30;
-  int shadow_samples = 3;
+  int shadow_samples = 2;
   /// Darkening of the image corners (a lens's vignetting): the corners keep 1 − vignette.
   float vignette = 0.12f;
 };
