@@ -137,17 +137,17 @@ struct PhotoStyle {
   float ambient = 0.20f;
   /// Drop shadows of the casting items, projected along the key light onto the plane z = shadow_z_W
   /// (metres, in W), darkening what is seen in that plane (or beyond it: keep the receiver larger
-  /// than the shadows): each shadowed pixel keeps 1 − shadow_strength of its colour. Soft: the key light is a disc of angular radius
-  /// shadow_softness_rad sampled in shadow_samples ∈ [1, 8] directions, so a penumbra widens with
-  /// the caster's height above the plane.
+  /// than the shadows): each shadowed pixel keeps 1 − shadow_strength of its colour. Soft: the key
+  /// light is a disc of angular radius shadow_softness_rad sampled in shadow_samples ∈ [1, 8]
+  /// directions (a pass each), so a penumbra widens with the caster's height above the plane.
   bool shadows = true;
   double shadow_z_W = 0.0;
   float shadow_strength = 0.40f;
   double shadow_softness_rad = 0.03;
+  int shadow_samples = 2;
   /// Items all of whose vertices are higher than this above the plane (metres) cast no shadow: in
   /// a lab's diffuse light, what is far above the table leaves only a faint, wide shade.
   double shadow_max_height_m = 0.30;
-  int shadow_samples = 2;
   /// Darkening of the image corners (a lens's vignetting): the corners keep 1 − vignette.
   float vignette = 0.12f;
 };
