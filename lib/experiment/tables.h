@@ -53,7 +53,7 @@ struct ResultTables {
   int total_trials = 0;
 };
 
-// Groups the records. Tasks in the paper's order (whiteboard_wiping, peg_hole, lego_block,
+// Groups the records. Tasks in the paper's order (wiping, peg_hole, lego_block,
 // usb_port) then unknown ids alphabetically; methods closed_loop, open_loop, pose_6dof, then
 // unknown ids alphabetically.
 ResultTables CalcResultTables(const std::vector<TrialRecord>& records);
