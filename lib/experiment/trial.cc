@@ -73,6 +73,7 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
     const Isometry3 X_WC = render::LookAt(state->X_WH * state->view.eye_H, target, Vector3::UnitZ());
     render::PhotoStyle style;
     style.shadow_z_W = state->scene->table_top_z_W();
+    style.edge_smoothing = false;  // keyframes within their 10 % budget (bench/render_overhead.sh); the gallery smooths
     const cv::Mat rgb = render::RenderPhoto(*context, state->scene->Calc(world), X_WC, intr, style);
     if (std::string(which) == "frame") {
       if (!state->video.isOpened()) {
