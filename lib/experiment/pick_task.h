@@ -12,6 +12,9 @@
 #include <random>
 #include <string>
 
+#include "experiment/draws.h"
+#include "experiment/peg_hole_task.h"
+#include "experiment/scenario.h"
 #include "experiment/trial_record.h"
 #include "objects/object_instance.h"
 #include "perception/camera_params.h"
@@ -22,6 +25,8 @@
 #include "sim/world.h"
 
 namespace kpam2::experiment {
+
+struct InstanceObjects;
 
 struct PickSetup {
   const objects::ObjectInstance* object = nullptr;
@@ -58,5 +63,12 @@ struct PickOutcome {
 };
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& setup);
+
+// The pick of a scenario's trial that starts on the table (start.mode on_table): the object's pose
+// drawn from the start region on its own stream of the trial seed (the grasped-start draws stay as
+// they were), its keypoint found by the scenario's detector, the fixture as in `setup` (true and
+// perceived), then RunPickAndPlace.
+PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, const RobotModel& robot,
+                            const PegHoleTrialSetup& setup, const TrialDraws& d);
 
 }  // namespace kpam2::experiment

@@ -145,54 +145,6 @@ class FaultInjectingAgent : public Agent {
 
 }  // namespace
 
-// The pick of a trial that starts on the table: the object's pose drawn from the start region on
-// its own stream of the trial seed (the grasped-start draws stay as they were), its keypoint
-// detected by the scenario's detector.
-PickOutcome RunPick(const Scenario& s, const InstancePair& inst, const RobotModel& robot, const PegHoleTrialSetup& setup,
-                    const TrialDraws& d) {
-  std::mt19937_64 rng(TrialSeed(d.seed, 2));
-  std::uniform_real_distribution<double> u(0, 1);
-  const auto draw = [&](const Range& r) { return r.lo + (r.hi - r.lo) * u(rng); };
-  const double x = draw(s.start.x_m), y = draw(s.start.y_m), yaw = draw(s.start.yaw_rad);
-  PickSetup p;
-  p.object = &inst.peg;
-  p.fixture = &inst.hole;
-  p.held_keypoint = setup.held_keypoint;
-  // Standing on its held keypoint's face (a peg's tip, a brick's bottom), 1 mm up; it settles.
-  p.X_WO_table.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
-                          Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
-  p.X_WO_table.translation() = Vector3(x, y, 0.001);
-  p.X_WH = setup.X_WH;
-  p.X_WH_est = setup.X_WH_est;
-  p.approach_height_m = setup.approach_height_m;
-  // Sections that fit turned by a half turn: bricks, rectangles, even polygons, round ones.
-  const auto& prm = inst.peg.parameters;
-  const auto code = prm.find("section_code"), sides = prm.find("sides");
-  if (IsLego(s)) {
-    p.half_turn_symmetric = true;
-  } else if (code != prm.end() && static_cast<objects::Section>(static_cast<int>(code->second)) != objects::Section::kUsbA) {
-    p.half_turn_symmetric = sides == prm.end() || static_cast<int>(sides->second) % 2 == 0;
-  }
-  p.look_at_W = Vector3(0.5 * (s.start.x_m.lo + s.start.x_m.hi), 0.5 * (s.start.y_m.lo + s.start.y_m.hi), 0.03);
-  p.views = s.start.views;
-  p.view_distance_m = s.start.view_distance_m;
-  p.camera.noise = s.pose_6dof.noise;
-  p.sim = s.sim;
-  p.seed = TrialSeed(d.seed, 3);
-  std::unique_ptr<KeypointDetector> detector;
-  if (s.start.detector == "geometric") {
-    detector = std::make_unique<GeometricPegDetector>();
-  } else {
-    OracleNoise n;
-    n.position_sigma_m = s.start.oracle_position_sigma_m;
-    n.orientation_sigma_rad = s.start.oracle_orientation_sigma_rad;
-    n.outlier_probability = s.start.oracle_outlier_probability;
-    n.outlier_m = s.start.oracle_outlier_m;
-    detector = std::make_unique<OracleKeypointDetector>(n);
-  }
-  p.detector = detector.get();
-  return RunPickAndPlace(robot, p);
-}
 
 // The part of a trial's record that comes from its draws alone (before it runs).
 TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::string& method, const TrialDraws& d) {
@@ -432,7 +384,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
     // The full pipeline: from the table through detection, grasp and the kPAM target to the
     // closed-loop start; the achieved grasp and the detection-based X_GK replace the drawn ones.
     try {
-      const PickOutcome pick = RunPick(s, inst, robot, setup, d);
+      const PickOutcome pick = RunScenarioPick(s, inst, robot, setup, d);
       r.peg_keypoint_error_m = (pick.X_WK_true.inverse() * pick.X_WK_detected).translation().norm();
       r.peg_keypoint_error_rad = Angle(pick.X_WK_true.inverse() * pick.X_WK_detected);
       r.sim_time_s = pick.sim_time_s;
