@@ -35,6 +35,11 @@ class Agent {
 // Re-expresses a wrench given in K (F_K_K, at K) in N's axes (still at K): R_NK applied.
 Vector6 ReExpressWrench(const Matrix3& R_NK, const Vector6& F_K_K);
 
+// An impedance command in N: reference pose, reference velocity, feed-forward wrench and per-axis
+// gains along N's axes (what the agents' phases emit).
+KeypointCommand ImpedanceCommand(const Isometry3& X_NK_ref, const Vector6& F_ff, const Vector6& stiffness,
+                                 const Vector6& damping, const Vector6& V_ref = Vector6::Zero());
+
 // Re-expresses an agent's command from N to W given X_WN.
 KeypointCommand ToWorld(const Isometry3& X_WN, const KeypointCommand& command_N);
 

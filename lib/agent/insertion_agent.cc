@@ -61,13 +61,7 @@ void InsertionAgent::Enter(Phase phase, double t, const Isometry3& X_NK) {
 AgentOutput InsertionAgent::Command(const Isometry3& X_NK_ref, const Vector6& F_ff, const Vector6& stiffness,
                                     const Vector6& damping, const Vector6& V_ref) const {
   AgentOutput out;
-  out.command_N.type = KeypointCommand::Type::kImpedance;
-  out.command_N.X_WK_ref = X_NK_ref;
-  out.command_N.V_WK_W = V_ref;
-  out.command_N.F_K_W = F_ff;
-  out.command_N.stiffness = stiffness;
-  out.command_N.damping = damping;
-  out.command_N.R_W_gains = Matrix3::Identity();  // gains along N's axes
+  out.command_N = ImpedanceCommand(X_NK_ref, F_ff, stiffness, damping, V_ref);
   out.phase = ToString(phase_);
   out.done = phase_ == Phase::kDone;
   return out;
