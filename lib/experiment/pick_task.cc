@@ -21,7 +21,8 @@ constexpr double kLiftM = 0.005;           // lifted on friction alone, then hel
 constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
 constexpr double kTransitClearanceM = 0.002;
 constexpr int kPathSamples = 24;            // collision checks per path segment
-constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
+constexpr double kMinFingerQ = 0.0003;
+constexpr int kPickSolverIterations = 200;   // see RunScenarioPick      // closed further than this: nothing between the fingers
 
 std::vector<int> FingerQ(const RobotModel& robot) {
   std::vector<int> out;
@@ -347,7 +348,12 @@ PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, cons
   p.views = s.start.views;
   p.view_distance_m = s.start.view_distance_m;
   p.camera.noise = s.pose_6dof.noise;
+  p.grip_force_N = s.start.grip_force_N;
+  // The squeeze of a light part between the fingers needs a converged contact solve: at the
+  // trials' 20 iterations a 3 g brick turned by up to 16° in the hand or was pushed out (with
+  // 200: under 1.5° over 18 LEGO picks); the solve stops early at the residual threshold.
   p.sim = s.sim;
+  p.sim.solver_iterations = std::max(p.sim.solver_iterations, kPickSolverIterations);
   p.seed = TrialSeed(d.seed, 3);
   std::unique_ptr<KeypointDetector> detector;
   if (s.start.detector == "geometric") {

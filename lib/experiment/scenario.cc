@@ -450,7 +450,7 @@ void ReadHole(FieldReader& r, const Json& root, objects::HoleParams* h) {
 void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
   if (!root.contains("start")) return;
   const Json& j = root.at("start");
-  if (!r.Object(j, "/start", {"mode", "region", "detector", "oracle_noise", "camera"})) return;
+  if (!r.Object(j, "/start", {"mode", "region", "detector", "oracle_noise", "camera", "grip_force_N"})) return;
   r.String(j, "/start", "mode", true, &st->mode);
   if (st->mode != "grasped" && st->mode != "on_table") {
     r.Error("/start/mode", "expected \"grasped\" or \"on_table\", got \"" + st->mode + "\"");
@@ -477,6 +477,7 @@ void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
       r.Number(n, ptr, "outlier_mm", Unit::kMm, Bounds{0, 200}, &st->oracle_outlier_m);
     }
   }
+  r.Number(j, "/start", "grip_force_N", Unit::kSi, Bounds{1, 100}, &st->grip_force_N);
   if (j.contains("camera")) {
     const Json& c = j.at("camera");
     if (r.Object(c, "/start/camera", {"distance_mm", "views"})) {

@@ -94,6 +94,7 @@ struct StartSpec {
   double oracle_outlier_probability = 0;
   double oracle_outlier_m = 0.01;
   double view_distance_m = 0.30;
+  double grip_force_N = 20;         // each finger's closing force in the pick (a force-controlled gripper)
   std::vector<CameraView> views{CameraView{20.0 * M_PI / 180, 45.0 * M_PI / 180},
                                 CameraView{-110.0 * M_PI / 180, 45.0 * M_PI / 180}};
 };

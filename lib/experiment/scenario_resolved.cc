@@ -108,6 +108,7 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
     q["oracle_noise"]["orientation_sigma_deg"] = FromSi(st.oracle_orientation_sigma_rad, Unit::kDeg);
     q["oracle_noise"]["outlier_probability"] = st.oracle_outlier_probability;
     q["oracle_noise"]["outlier_mm"] = FromSi(st.oracle_outlier_m, Unit::kMm);
+    q["grip_force_N"] = st.grip_force_N;
     q["camera"]["distance_mm"] = FromSi(st.view_distance_m, Unit::kMm);
     q["camera"]["views"] = OJson::array();
     for (const CameraView& v : st.views) {
