@@ -45,6 +45,13 @@ PegHoleScene BuildPegHoleScene(sim::World& world, const PegHoleTrialSetup& s) {
   return scene;
 }
 
+Isometry3 PegStartPose(const Isometry3& X_WH_est, double approach_height_m) {
+  Isometry3 X_HK_start = Isometry3::Identity();
+  X_HK_start.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  X_HK_start.translation() = Vector3(0, 0, approach_height_m);
+  return X_WH_est * X_HK_start;
+}
+
 PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup& s, Agent& agent,
                                const FrameHook& hook) {
   KPAM2_DEMAND(s.peg && s.hole, "trial setup without objects");
@@ -62,11 +69,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
   const double g = -s.sim.gravity_W.z();
 
   // Start: the perceived peg_end above the perceived hole_top, upright relative to it.
-  const Matrix3 upright = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
-  Isometry3 X_HK_start = Isometry3::Identity();
-  X_HK_start.linear() = upright;
-  X_HK_start.translation() = Vector3(0, 0, s.approach_height_m);
-  const Isometry3 X_WK_start = s.X_WH_est * X_HK_start;
+  const Isometry3 X_WK_start = PegStartPose(s.X_WH_est, s.approach_height_m);
   VectorX seed = VectorX::Zero(robot.num_positions());
   seed[1] = 0.5;
   seed[3] = -1.6;

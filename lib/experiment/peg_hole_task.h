@@ -102,6 +102,10 @@ struct PegHoleOutcome {
 // videos. Renders only: nothing flows back into the trial.
 using FrameHook = std::function<void(const sim::World& world, const char* which)>;
 
+// The closed-loop start (paper Sec. III-A): the held keypoint upright over the perceived fixture
+// keypoint X_WH_est (its z against the fixture's, its x along it), approach_height_m above it.
+Isometry3 PegStartPose(const Isometry3& X_WH_est, double approach_height_m);
+
 PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup& setup, Agent& agent,
                                const FrameHook& hook = {});
 

@@ -21,8 +21,8 @@ constexpr double kLiftM = 0.005;           // lifted on friction alone, then hel
 constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
 constexpr double kTransitClearanceM = 0.002;
 constexpr int kPathSamples = 24;            // collision checks per path segment
-constexpr double kMinFingerQ = 0.0003;
-constexpr int kPickSolverIterations = 200;   // see RunScenarioPick      // closed further than this: nothing between the fingers
+constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
+constexpr int kPickSolverIterations = 200;  // see RunScenarioPick
 
 std::vector<int> FingerQ(const RobotModel& robot) {
   std::vector<int> out;
@@ -243,32 +243,36 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     w.AttachBody(object, ArmFrames{}.tool_link, out.X_GO);
     w.SetJointModes(std::vector<JointMode>(n, JointMode::kPosition));  // fingers hold where they closed
 
-    // The kPAM target: the perceived keypoint onto the closed-loop start above the perceived
-    // fixture, its z against the fixture's and its x along it.
+    // The kPAM target: the perceived keypoint onto the perceived closed-loop start (above the
+    // fixture), its z and x along the start's.
     const Isometry3 X_WK_now = X_WG_lifted * out.X_GK_est;
     planning::KpamTargetProblem prob;
     prob.X_WK = {X_WK_now};
     planning::KeypointPointTerm pt;
-    pt.target_W = s.X_WH_est * Vector3(0, 0, s.approach_height_m);
+    pt.target_W = s.X_WK_start_est.translation();
     prob.points = {pt};
     planning::KeypointAxisTerm az;
     az.axis_K = Vector3::UnitZ();
-    az.target_W = -s.X_WH_est.linear().col(2);
-    // The x target: the fixture's x, or for a half-turn-symmetric fit also −x; the nearer to the
-    // keypoint's present x is tried first, the other when the arm cannot reach the first.
-    std::vector<Vector3> x_targets{s.X_WH_est.linear().col(0)};
-    if (s.half_turn_symmetric) {
-      x_targets.push_back(-x_targets[0]);
-      if (X_WK_now.linear().col(0).dot(x_targets[0]) < 0) std::swap(x_targets[0], x_targets[1]);
-    }
+    az.target_W = s.X_WK_start_est.linear().col(2);
+    // The x target: the start's x. For a half-turn-symmetric task the keypoint may as well be
+    // taken turned by 180° about its z (the same object, relabelled): the one whose x is nearer
+    // the start's is tried first, the other when the arm cannot reach the first; the turn is
+    // reported (PickOutcome::keypoint_turned) so that the trial starts where the pick ended.
+    const Vector3 x_start = s.X_WK_start_est.linear().col(0);
+    std::vector<bool> turns{false};
+    if (s.half_turn_symmetric) turns = X_WK_now.linear().col(0).dot(x_start) < 0 ? std::vector<bool>{true, false}
+                                                                                 : std::vector<bool>{false, true};
+    const Isometry3 half_turn(Eigen::AngleAxisd(M_PI, Vector3::UnitZ()));
     const RobotModel& held = w.robot();
     const VectorX q_lifted = w.q();
     IkResult up, above, final_q;
     why.clear();
-    for (const Vector3& x_target : x_targets) {
+    for (const bool turn : turns) {
+      out.keypoint_turned = turn;
+      prob.X_WK = {turn ? X_WK_now * half_turn : X_WK_now};
       planning::KeypointAxisTerm ax;
       ax.axis_K = Vector3::UnitX();
-      ax.target_W = x_target;
+      ax.target_W = x_start;
       prob.axes = {az, ax};
       const planning::KpamTargetResult target = planning::SolveKpamTarget(prob);
       if (!target.feasible) {
@@ -291,6 +295,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       out.detail = why;
       return out;
     }
+    if (out.keypoint_turned) out.X_GK_est = out.X_GK_est * half_turn;
     const VectorX q_up = WithFingers(up.q, fingers, out.finger_q);
     const VectorX q_above = WithFingers(above.q, fingers, out.finger_q);
     const VectorX q_target = WithFingers(final_q.q, fingers, out.finger_q);
@@ -320,7 +325,8 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
 // its own stream of the trial seed (the grasped-start draws stay as they were), its keypoint
 // detected by the scenario's detector.
 PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, const RobotModel& robot,
-                            const PegHoleTrialSetup& setup, const TrialDraws& d) {
+                            const std::string& held_keypoint, const Isometry3& X_WH, const Isometry3& X_WK_start_est,
+                            const TrialDraws& d) {
   std::mt19937_64 rng(TrialSeed(d.seed, 2));
   std::uniform_real_distribution<double> u(0, 1);
   const auto draw = [&](const Range& r) { return r.lo + (r.hi - r.lo) * u(rng); };
@@ -328,18 +334,19 @@ PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, cons
   PickSetup p;
   p.object = &inst.peg;
   p.fixture = &inst.hole;
-  p.held_keypoint = setup.held_keypoint;
-  // Standing on its held keypoint's face (a peg's tip, a brick's bottom), 1 mm up; it settles.
+  p.held_keypoint = held_keypoint;
+  // Standing on its held keypoint's face (a peg's tip, a brick's bottom, an eraser's pad), 1 mm
+  // up; it settles.
   p.X_WO_table.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
                           Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
   p.X_WO_table.translation() = Vector3(x, y, 0.001);
-  p.X_WH = setup.X_WH;
-  p.X_WH_est = setup.X_WH_est;
-  p.approach_height_m = setup.approach_height_m;
-  // Sections that fit turned by a half turn: bricks, rectangles, even polygons, round ones.
+  p.X_WH = X_WH;
+  p.X_WK_start_est = X_WK_start_est;
+  // Sections that fit turned by a half turn: bricks, rectangles, even polygons, round ones; an
+  // eraser (symmetric pads, centred handles) wipes the same either way.
   const auto& prm = inst.peg.parameters;
   const auto code = prm.find("section_code"), sides = prm.find("sides");
-  if (s.task == "lego_block") {
+  if (s.task == "lego_block" || s.task == "wiping") {
     p.half_turn_symmetric = true;
   } else if (code != prm.end() && static_cast<objects::Section>(static_cast<int>(code->second)) != objects::Section::kUsbA) {
     p.half_turn_symmetric = sides == prm.end() || static_cast<int>(sides->second) % 2 == 0;

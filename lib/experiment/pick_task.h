@@ -13,7 +13,6 @@
 #include <string>
 
 #include "experiment/draws.h"
-#include "experiment/peg_hole_task.h"
 #include "experiment/scenario.h"
 #include "experiment/trial_record.h"
 #include "objects/object_instance.h"
@@ -33,11 +32,13 @@ struct PickSetup {
   const objects::ObjectInstance* fixture = nullptr;
   std::string held_keypoint = "peg_end";
   Isometry3 X_WO_table = Isometry3::Identity();  // where the object is put (it settles from there)
-  Isometry3 X_WH = Isometry3::Identity();        // the fixture, true (the world) …
-  Isometry3 X_WH_est = Isometry3::Identity();    // … and perceived (the target)
-  double approach_height_m = 0.03;               // the closed-loop start: keypoint this far above
-  bool half_turn_symmetric = false;              // the fit is the same turned by 180° about the axis
-                                                 // (the target then keeps the nearer of ±x)
+  Isometry3 X_WH = Isometry3::Identity();        // the fixture body, true (the world)
+  // The closed-loop start as the method perceives it: where the held keypoint is to be
+  // (PegStartPose, WipingStartPose of the perceived fixture). The kPAM target meets its
+  // position, its z axis and its x axis.
+  Isometry3 X_WK_start_est = Isometry3::Identity();
+  bool half_turn_symmetric = false;              // the task is the same with the object turned by 180°
+                                                 // about K's z (the target then keeps the nearer of ±x)
   Vector3 look_at_W = Vector3(0.45, -0.25, 0.03);  // the pick region's centre: where the camera looks
   std::vector<CameraView> views;                 // around look_at_W (azimuth about z, elevation)
   double view_distance_m = 0.30;
@@ -55,6 +56,8 @@ struct PickOutcome {
   std::string detail;
   Isometry3 X_GO = Isometry3::Identity();      // the achieved grasp (true; builds the next world)
   Isometry3 X_GK_est = Isometry3::Identity();  // what the methods use: detection × kinematics
+  bool keypoint_turned = false;           // X_GK_est is the detection's keypoint turned by 180° about its
+                                          // z (half-turn-symmetric tasks; the truth to compare with likewise)
   Isometry3 X_WK_detected = Isometry3::Identity(), X_WK_true = Isometry3::Identity();  // at detection
   int cloud_points = 0;
   double finger_q = 0;                    // each finger's joint position once closed
@@ -64,11 +67,13 @@ struct PickOutcome {
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& setup);
 
-// The pick of a scenario's trial that starts on the table (start.mode on_table): the object's pose
-// drawn from the start region on its own stream of the trial seed (the grasped-start draws stay as
-// they were), its keypoint found by the scenario's detector, the fixture as in `setup` (true and
-// perceived), then RunPickAndPlace.
+// The pick of a scenario's trial that starts on the table (start.mode on_table): the object
+// (inst.peg: peg, drive, brick or eraser) at a pose drawn from the start region on its own stream
+// of the trial seed (the grasped-start draws stay as they were), its `held_keypoint` found by the
+// scenario's detector, the fixture body (inst.hole) at X_WH, the closed-loop start X_WK_start_est
+// from the perceived fixture; then RunPickAndPlace.
 PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, const RobotModel& robot,
-                            const PegHoleTrialSetup& setup, const TrialDraws& d);
+                            const std::string& held_keypoint, const Isometry3& X_WH, const Isometry3& X_WK_start_est,
+                            const TrialDraws& d);
 
 }  // namespace kpam2::experiment

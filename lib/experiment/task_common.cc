@@ -99,11 +99,21 @@ RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vect
 }
 
 
+VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m) {
+  if (q_seed.size() != robot.num_positions()) return VectorX();
+  VectorX seed = q_seed;
+  for (const std::string& finger : ArmFrames{}.finger_joints)
+    for (const Link& l : robot.links())
+      if (l.joint_name == finger && l.q_index >= 0) seed[l.q_index] = finger_opening_m;
+  return seed;
+}
+
 TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Isometry3& X_GK_detected,
-                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link) {
+                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link,
+                           const VectorX& seed) {
   TrialStart start;
   start.X_GK = X_GK_detected;
-  IkResult ik = SolveStart(robot, X_GK_detected, X_WK_start, nullptr);
+  IkResult ik = SolveStart(robot, X_GK_detected, X_WK_start, seed.size() ? &seed : nullptr);
   if (!ik.converged) {
     start.failure = Failure::kJointLimit;
     start.detail = "no start configuration within the joint limits";

@@ -46,8 +46,14 @@ struct TrialStart {
   Isometry3 X_GK = Isometry3::Identity();   // the keypoint the method acts on, in G
   std::optional<GraspedEstimate> estimate;  // when there was an estimator
 };
+// `seed`: where the IK starts (StartSeed); empty: a default arm pose towards the start.
 TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Isometry3& X_GK_detected,
-                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link);
+                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link,
+                           const VectorX& seed = VectorX());
+
+// The IK seed of a start: `q_seed` (the pick's end) when set, else empty; with the fingers at
+// `finger_opening_m` either way when q_seed is set.
+VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m);
 
 // The rest of a trial's loop, as the tasks share it: payload identification at rest (the arm held
 // at the start for 0.1 s, the mean wrist reading, IdentifyPayload with the perceived X_GK — the

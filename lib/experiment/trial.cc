@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include <opencv2/videoio.hpp>
@@ -203,6 +204,35 @@ void RecordEstimate(const std::optional<GraspedEstimate>& estimate, const Isomet
   }
 }
 
+// The pick of a trial that starts on the table (RunScenarioPick), into the record: the detection's
+// error, the pick's simulated time, and its failure. Empty when it failed (the record says why);
+// otherwise the achieved grasp and the detection-based X_GK replace the drawn ones.
+std::optional<PickOutcome> PickForTrial(const Scenario& s, const InstancePair& inst, const RobotModel& robot,
+                                        const std::string& held_keypoint, const Isometry3& X_WH,
+                                        const Isometry3& X_WK_start_est, const TrialDraws& d, TrialRecord* r) {
+  try {
+    const PickOutcome pick = RunScenarioPick(s, inst, robot, held_keypoint, X_WH, X_WK_start_est, d);
+    const Isometry3 E = pick.X_WK_true.inverse() * pick.X_WK_detected;
+    r->peg_keypoint_error_m = E.translation().norm();
+    r->peg_keypoint_error_rad = Angle(E);
+    r->sim_time_s = pick.sim_time_s;
+    if (pick.ok) return pick;
+    r->failure = pick.failure;
+    r->failure_detail = pick.detail;
+  } catch (const std::exception& e) {
+    r->failure = Failure::kError;
+    r->failure_detail = std::string("pick: ") + e.what();
+  }
+  r->success = false;
+  return std::nullopt;
+}
+
+// The turn of the keypoint the pick's X_GK_est is of, relative to the object's own (identity, or a
+// half turn about z for a symmetric task).
+Isometry3 KeypointTurn(const PickOutcome& pick) {
+  return pick.keypoint_turned ? Isometry3(Eigen::AngleAxisd(M_PI, Vector3::UnitZ())) : Isometry3::Identity();
+}
+
 // ---- The whiteboard-wiping task (issue 7): its objects, agents, estimator and trial. ----
 
 PoseEstimatorParams EstimatorParams(const PoseBaselineSpec& spec) {
@@ -282,11 +312,22 @@ TrialRecord RunOneWipingTrial(const Scenario& s, const InstancePair& inst, const
   setup.board = &inst.hole;
   const Isometry3 X_OG = inst.peg.X_OG_nominal * GraspPerturbationTransform(d.grasp);
   setup.X_GO = X_OG.inverse();
-  const Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("pad_center");
+  Isometry3 X_GK_true = setup.X_GO * inst.peg.keypoints.at("pad_center");
   setup.X_GK_est = X_GK_true * d.peg_error;
   setup.X_WB = BoardPose(s, d) * inst.hole.keypoints.at("board_edge");
   setup.X_WB_est = setup.X_WB * d.hole_error;
   setup.approach_height_m = s.approach_height_m;
+  if (s.start.mode == "on_table") {  // the full pipeline, as for the insertion tasks
+    const std::optional<PickOutcome> pick =
+        PickForTrial(s, inst, robot, "pad_center", setup.X_WB,
+                     WipingStartPose(setup.X_WB_est, s.wiping.strip_width_m, s.approach_height_m), d, &r);
+    if (!pick) return r;
+    setup.X_GO = pick->X_GO;
+    X_GK_true = setup.X_GO * inst.peg.keypoints.at("pad_center") * KeypointTurn(*pick);
+    setup.X_GK_est = pick->X_GK_est;
+    setup.q_seed = pick->q_end;
+    setup.finger_opening_m = pick->finger_q;
+  }
   setup.time_limit_s = s.time_limit_s;
   setup.force_limit_N = s.force_limit_N;
   setup.criteria.strip_length_m = s.wiping.strip_length_m;
@@ -323,7 +364,7 @@ TrialRecord RunOneWipingTrial(const Scenario& s, const InstancePair& inst, const
     r.coverage = out.coverage;
     r.peak_force_N = out.peak_force_N;
     r.peak_penetration_m = out.peak_penetration_m;
-    r.sim_time_s = out.sim_time_s;
+    r.sim_time_s += out.sim_time_s;  // after the pick's, if any
     RecordEstimate(out.estimate, X_GK_true, out.X_GK_used, &r);
     *physics_s = out.physics_wall_s;
   } catch (const std::exception& e) {
@@ -383,28 +424,14 @@ TrialRecord RunOneTrial(const Scenario& s, const InstancePair& inst, const Robot
   if (s.start.mode == "on_table") {
     // The full pipeline: from the table through detection, grasp and the kPAM target to the
     // closed-loop start; the achieved grasp and the detection-based X_GK replace the drawn ones.
-    try {
-      const PickOutcome pick = RunScenarioPick(s, inst, robot, setup, d);
-      r.peg_keypoint_error_m = (pick.X_WK_true.inverse() * pick.X_WK_detected).translation().norm();
-      r.peg_keypoint_error_rad = Angle(pick.X_WK_true.inverse() * pick.X_WK_detected);
-      r.sim_time_s = pick.sim_time_s;
-      if (!pick.ok) {
-        r.success = false;
-        r.failure = pick.failure;
-        r.failure_detail = pick.detail;
-        return r;
-      }
-      setup.X_GO = pick.X_GO;
-      X_GK_true = setup.X_GO * inst.peg.keypoints.at(setup.held_keypoint);
-      setup.X_GK_est = pick.X_GK_est;
-      setup.q_seed = pick.q_end;
-      setup.finger_opening_m = pick.finger_q;
-    } catch (const std::exception& e) {
-      r.success = false;
-      r.failure = Failure::kError;
-      r.failure_detail = std::string("pick: ") + e.what();
-      return r;
-    }
+    const std::optional<PickOutcome> pick = PickForTrial(s, inst, robot, setup.held_keypoint, setup.X_WH,
+                                                         PegStartPose(setup.X_WH_est, s.approach_height_m), d, &r);
+    if (!pick) return r;
+    setup.X_GO = pick->X_GO;
+    X_GK_true = setup.X_GO * inst.peg.keypoints.at(setup.held_keypoint) * KeypointTurn(*pick);
+    setup.X_GK_est = pick->X_GK_est;
+    setup.q_seed = pick->q_end;
+    setup.finger_opening_m = pick->finger_q;
   }
   setup.approach_height_m = s.approach_height_m;
   setup.time_limit_s = s.time_limit_s;

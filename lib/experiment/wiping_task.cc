@@ -149,6 +149,13 @@ WipingScene BuildWipingScene(sim::World& world, const WipingTrialSetup& s) {
   return scene;
 }
 
+Isometry3 WipingStartPose(const Isometry3& X_WB_est, double strip_width_m, double approach_height_m) {
+  Isometry3 X_BK_start = Isometry3::Identity();
+  X_BK_start.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  X_BK_start.translation() = Vector3(0, -0.5 * strip_width_m, approach_height_m);
+  return X_WB_est * X_BK_start;
+}
+
 WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s, Agent& agent, const FrameHook& hook) {
   KPAM2_DEMAND(s.eraser && s.board, "wiping setup without objects");
   WipingOutcome out;
@@ -161,10 +168,9 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
   const double pad_thickness = s.eraser->parameters.at("pad_thickness_m");
 
   // Start: the perceived pad over the middle of the perceived strip's start, pad down.
-  Isometry3 X_BK_start = Isometry3::Identity();
-  X_BK_start.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
-  X_BK_start.translation() = Vector3(0, -0.5 * s.criteria.strip_width_m, s.approach_height_m);
-  const TrialStart start = PlaceArmAtStart(world, robot, s.X_GK_est, s.X_WB_est * X_BK_start, s.estimate_grasped, eraser_link);
+  const Isometry3 X_WK_start = WipingStartPose(s.X_WB_est, s.criteria.strip_width_m, s.approach_height_m);
+  const TrialStart start = PlaceArmAtStart(world, robot, s.X_GK_est, X_WK_start, s.estimate_grasped, eraser_link,
+                                           StartSeed(robot, s.q_seed, s.finger_opening_m));
   out.X_GK_used = start.X_GK;
   out.estimate = start.estimate;
   if (start.failure != Failure::kNone) {

@@ -82,6 +82,8 @@ struct WipingTrialSetup {
   Isometry3 X_GK_est = Isometry3::Identity();  // perceived pad_center in G
   Isometry3 X_WB_est = Isometry3::Identity();  // perceived board_edge in W
   double approach_height_m = 0.03;             // start: perceived pad this far above the perceived surface
+  double finger_opening_m = 0;                 // each finger's joint position (0: closed)
+  VectorX q_seed;                              // non-empty: the start is solved from here (the pick's end)
   double time_limit_s = 15.0;
   double force_limit_N = 40.0;
   WipingCriteria criteria;
@@ -120,6 +122,10 @@ struct WipingScene {
 WipingScene BuildWipingScene(sim::World& world, const WipingTrialSetup& setup);
 
 // Runs one trial of `agent` (keyframes as RunPegHoleTrial's: "first", "contact", "last", "frame").
+// The closed-loop start: the pad down over the middle of the perceived strip's start (X_WB_est the
+// perceived board_edge), approach_height_m above the board.
+Isometry3 WipingStartPose(const Isometry3& X_WB_est, double strip_width_m, double approach_height_m);
+
 WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& setup, Agent& agent,
                              const FrameHook& hook = {});
 

@@ -7,11 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include "experiment/peg_hole_task.h"
 #include "experiment/pick_task.h"
 #include "objects/peg_hole.h"
 #include "perception/keypoint_detector.h"
 #include "perception/wrist_camera.h"
 #include "render/renderer.h"
+#include "robot/kinematics.h"
 #include "robot/robot_model.h"
 #include "sim/world.h"
 
@@ -94,7 +96,7 @@ TEST(Pick, AStandingPegIsGraspedAndBroughtAboveItsHole) {
   s.X_WO_table = Standing(0.44, -0.26, 0.5);
   s.X_WO_table.translation().z() = 0.001;
   s.X_WH.translation() = Vector3(0.58, 0.05, objects::HoleParams{}.depth_m + objects::HoleParams{}.base_m);
-  s.X_WH_est = s.X_WH;
+  s.X_WK_start_est = PegStartPose(s.X_WH, 0.03);
   s.look_at_W = Vector3(0.44, -0.25, 0.03);
   s.views = {CameraView{20.0 * M_PI / 180, 45.0 * M_PI / 180}, CameraView{-110.0 * M_PI / 180, 45.0 * M_PI / 180}};
   s.detector = &oracle;
@@ -109,8 +111,13 @@ TEST(Pick, AStandingPegIsGraspedAndBroughtAboveItsHole) {
   // ... and X_GK from the (perfect) detection and kinematics is off only by what the closing did.
   const Isometry3 X_GK_true = p.X_GO * f.peg.keypoints.at("peg_end");
   EXPECT_LT((p.X_GK_est.translation() - X_GK_true.translation()).norm(), 0.003);
-  // The arm ended with the perceived keypoint above the hole.
+  // The arm ended (in Bullet, after the path) with the perceived keypoint at the start above the
+  // hole: within 1 mm and 1° of it.
   ASSERT_EQ(p.q_end.size(), f.robot.num_positions());
+  const Isometry3 X_WG_end = CalcLinkPoses(f.robot, Isometry3::Identity(), p.q_end)[f.robot.LinkIndex(ArmFrames{}.tool_link)];
+  const Isometry3 E = s.X_WK_start_est.inverse() * (X_WG_end * p.X_GK_est);
+  EXPECT_LT(E.translation().norm(), 0.001);
+  EXPECT_LT(Eigen::AngleAxisd(E.linear()).angle(), M_PI / 180);
 }
 
 }  // namespace
