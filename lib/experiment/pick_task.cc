@@ -15,7 +15,7 @@
 namespace kpam2::experiment {
 namespace {
 
-constexpr double kSettle_s = 0.4;           // the object settles on the table
+constexpr double kSettleLying_s = 1.0;      // a lying object may roll onto a face first
 constexpr double kPreGraspHeightM = 0.06;   // above the grasp, fingers open
 constexpr double kLiftM = 0.005;           // lifted on friction alone, then held rigidly (tight grasp)
 constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
@@ -23,6 +23,7 @@ constexpr double kTransitClearanceM = 0.002;
 constexpr int kPathSamples = 24;            // collision checks per path segment
 constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
 constexpr int kPickSolverIterations = 200;  // see RunScenarioPick
+constexpr int kMaxTurnsTried = 8;           // symmetric turns of the keypoint the target tries
 
 std::vector<int> FingerQ(const RobotModel& robot) {
   std::vector<int> out;
@@ -90,6 +91,24 @@ std::string SegmentCollision(sim::World& w, const VectorX& q0, const VectorX& q1
   return "";
 }
 
+// The lowest z of the object's collision geometry at X_WO (boxes by their corners; round shapes by
+// their bounding spheres; meshes, which pegs do not use for collision, are not counted).
+double LowestPoint(const objects::ObjectInstance& o, const Isometry3& X_WO) {
+  double lo = 1e9;
+  for (const Geometry& g : o.collision) {
+    const Isometry3 X_WG = X_WO * g.X_LG;
+    if (g.shape == Geometry::Shape::kBox) {
+      for (int k = 0; k < 8; ++k) {
+        const Vector3 c(k & 1 ? 0.5 : -0.5, k & 2 ? 0.5 : -0.5, k & 4 ? 0.5 : -0.5);
+        lo = std::min(lo, (X_WG * c.cwiseProduct(g.size)).z());
+      }
+    } else if (g.shape != Geometry::Shape::kMesh) {
+      lo = std::min(lo, X_WG.translation().z() - std::hypot(g.radius, 0.5 * g.length));
+    }
+  }
+  return lo == 1e9 ? 0.0 : lo;
+}
+
 }  // namespace
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
@@ -128,7 +147,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
   w.SetJointCommand(home.q);
   const double t0 = w.time_s();
   try {
-    for (double t = 0; t < kSettle_s; t += s.sim.time_step_s) w.Step();
+    for (double t = 0; t < s.settle_s; t += s.sim.time_step_s) w.Step();
 
     // Look: the camera on the gripper at each view around the region's centre. The arm is put at
     // each (collision-free) view configuration for the picture and back home; nothing touches.
@@ -160,8 +179,19 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     }
     out.X_WK_detected = det.X_WK;
 
-    // Grasp: planned on the cloud, the approach checked for collisions with the fingers open.
-    planning::GraspPlan plan = planning::PlanTopGrasp(cloud, 0.0, s.gripper);
+    // Grasp: planned on the cloud, the approach checked for collisions with the fingers open. An
+    // object the detection finds lying (its keypoint's axis within 45° of horizontal) is held at
+    // its end away from the keypoint (a peg's handle), one standing at its top.
+    const Vector3 z_K = det.X_WK.linear().col(2);
+    const bool lying = std::abs(z_K.z()) < std::cos(M_PI / 4);
+    double extent = 0;  // a lying object's length along its axis, from the cloud
+    if (lying) {
+      double lo = 1e9, hi = -1e9;
+      for (const Vector3& p : cloud) lo = std::min(lo, -p.dot(z_K)), hi = std::max(hi, -p.dot(z_K));
+      extent = cloud.empty() ? 0 : hi - lo;
+    }
+    planning::GraspPlan plan = lying ? planning::PlanTopGraspAtEnd(cloud, 0.0, -z_K, s.gripper)
+                                     : planning::PlanTopGrasp(cloud, 0.0, s.gripper);
     VectorX q_pre, q_grasp;
     double opening = 0;
     std::string why = plan.detail;
@@ -181,6 +211,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
         why = "no arm configuration for the grasp";
       }
       q_grasp.resize(0);
+      if (lying) break;  // (across the end would close along the axis)
       if (attempt == 0) plan = planning::PlanTopGraspAcross(cloud, 0.0, plan.X_WG.linear().col(1), s.gripper);
     }
     if (q_grasp.size() == 0) {
@@ -223,7 +254,10 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       out.detail = "no configuration to lift";
       return out;
     }
-    const double z_before = w.BodyPose(object).translation().z();
+    // Came up: the object's material point at G (between the pads) rose with the gripper (a lying
+    // peg held at its handle may pivot about its tip, which stays on the table).
+    const Vector3 p_O_grip = w.BodyPose(object).inverse() * X_WG_grasp.translation();
+    const double z_before = X_WG_grasp.translation().z();
     const VectorX q_lift = lift.q;
     {
       const double dt = s.sim.time_step_s;
@@ -234,7 +268,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       }
     }
     const Isometry3 X_WG_lifted = fk_tool(w.q());
-    if (w.BodyPose(object).translation().z() - z_before < 0.7 * kLiftM) {
+    if ((w.BodyPose(object) * p_O_grip).z() - z_before < 0.7 * kLiftM) {
       out.failure = Failure::kObjectDropped;
       out.detail = "the object did not come up with the gripper";
       return out;
@@ -254,22 +288,26 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     planning::KeypointAxisTerm az;
     az.axis_K = Vector3::UnitZ();
     az.target_W = s.X_WK_start_est.linear().col(2);
-    // The x target: the start's x. For a half-turn-symmetric task the keypoint may as well be
-    // taken turned by 180° about its z (the same object, relabelled): the one whose x is nearer
-    // the start's is tried first, the other when the arm cannot reach the first; the turn is
-    // reported (PickOutcome::keypoint_turned) so that the trial starts where the pick ended.
+    // The x target: the start's x. For a task with an n-fold symmetric fit the keypoint may as
+    // well be taken turned by k·360°/n about its z (the same object, relabelled): the turns whose
+    // x is nearest the start's are tried first, the next when the arm cannot reach one; the turn
+    // is reported (PickOutcome::keypoint_turn_rad) so that the trial starts where the pick ended.
     const Vector3 x_start = s.X_WK_start_est.linear().col(0);
-    std::vector<bool> turns{false};
-    if (s.half_turn_symmetric) turns = X_WK_now.linear().col(0).dot(x_start) < 0 ? std::vector<bool>{true, false}
-                                                                                 : std::vector<bool>{false, true};
-    const Isometry3 half_turn(Eigen::AngleAxisd(M_PI, Vector3::UnitZ()));
+    std::vector<double> turns;
+    const int n_sym = std::max(1, s.symmetry_order);
+    const int step = (n_sym + kMaxTurnsTried - 1) / kMaxTurnsTried;  // round fits: a sample of turns
+    for (int k = 0; k < n_sym; k += step) turns.push_back(2 * M_PI * k / n_sym);
+    const auto misfit = [&](double turn) {
+      return -(X_WK_now.linear() * Eigen::AngleAxisd(turn, Vector3::UnitZ()) * Vector3::UnitX()).dot(x_start);
+    };
+    std::stable_sort(turns.begin(), turns.end(), [&](double a, double b) { return misfit(a) < misfit(b); });
     const RobotModel& held = w.robot();
     const VectorX q_lifted = w.q();
     IkResult up, above, final_q;
     why.clear();
-    for (const bool turn : turns) {
-      out.keypoint_turned = turn;
-      prob.X_WK = {turn ? X_WK_now * half_turn : X_WK_now};
+    for (const double turn : turns) {
+      out.keypoint_turn_rad = turn;
+      prob.X_WK = {X_WK_now * Isometry3(Eigen::AngleAxisd(turn, Vector3::UnitZ()))};
       planning::KeypointAxisTerm ax;
       ax.axis_K = Vector3::UnitX();
       ax.target_W = x_start;
@@ -280,8 +318,10 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
         continue;
       }
       const Isometry3 X_WG_target = target.T * X_WG_lifted;
+      // Up first (a lying object by its length more: it swings down as it is turned upright).
       Isometry3 X_WG_up = X_WG_lifted;
-      X_WG_up.translation().z() = std::max(X_WG_lifted.translation().z(), X_WG_target.translation().z()) + kAboveTargetM;
+      X_WG_up.translation().z() =
+          std::max(X_WG_lifted.translation().z(), X_WG_target.translation().z()) + kAboveTargetM + extent;
       Isometry3 X_WG_above = X_WG_target;
       X_WG_above.translation().z() += kAboveTargetM;
       up = ik(X_WG_up, q_lifted, held);
@@ -295,7 +335,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       out.detail = why;
       return out;
     }
-    if (out.keypoint_turned) out.X_GK_est = out.X_GK_est * half_turn;
+    out.X_GK_est = out.X_GK_est * Isometry3(Eigen::AngleAxisd(out.keypoint_turn_rad, Vector3::UnitZ()));
     const VectorX q_up = WithFingers(up.q, fingers, out.finger_q);
     const VectorX q_above = WithFingers(above.q, fingers, out.finger_q);
     const VectorX q_target = WithFingers(final_q.q, fingers, out.finger_q);
@@ -335,21 +375,44 @@ PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, cons
   p.object = &inst.peg;
   p.fixture = &inst.hole;
   p.held_keypoint = held_keypoint;
-  // Standing on its held keypoint's face (a peg's tip, a brick's bottom, an eraser's pad), 1 mm
-  // up; it settles.
-  p.X_WO_table.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
-                          Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
-  p.X_WO_table.translation() = Vector3(x, y, 0.001);
+  // The resting face, when there is a choice, and a lying object's turn about its axis: drawn after
+  // the rest (a standing-only scenario draws what it drew before).
+  const std::vector<std::string>& faces = s.start.faces;
+  const std::string face =
+      faces.size() == 1 ? faces[0] : faces[std::min(faces.size() - 1, static_cast<size_t>(u(rng) * faces.size()))];
+  if (face == "lying") {
+    // On its side: the axis (O's z, from the tip) horizontal along the yaw, turned about it by a
+    // random angle, the lowest point 1 mm up; it rolls onto a face as it settles.
+    const double roll = 2 * M_PI * u(rng);
+    p.X_WO_table.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
+                            Eigen::AngleAxisd(-M_PI / 2, Vector3::UnitY()).toRotationMatrix() *
+                            Eigen::AngleAxisd(roll, Vector3::UnitZ()).toRotationMatrix();
+    p.X_WO_table.translation() = Vector3(x, y, 0);
+    p.X_WO_table.translation().z() = 0.001 - LowestPoint(inst.peg, p.X_WO_table);
+    p.settle_s = kSettleLying_s;
+  } else {
+    // Standing on its held keypoint's face (a peg's tip, a brick's bottom, an eraser's pad), 1 mm
+    // up; it settles.
+    p.X_WO_table.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
+                            Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+    p.X_WO_table.translation() = Vector3(x, y, 0.001);
+  }
   p.X_WH = X_WH;
   p.X_WK_start_est = X_WK_start_est;
-  // Sections that fit turned by a half turn: bricks, rectangles, even polygons, round ones; an
-  // eraser (symmetric pads, centred handles) wipes the same either way.
+  // How the fit repeats about the keypoint's axis: a brick, a rectangle or an eraser (symmetric
+  // pads, centred handles) every half turn, a square every quarter, a regular polygon at each
+  // side, a round section at each facet; a USB plug or a user's mesh not at all.
   const auto& prm = inst.peg.parameters;
   const auto code = prm.find("section_code"), sides = prm.find("sides");
   if (s.task == "lego_block" || s.task == "wiping") {
-    p.half_turn_symmetric = true;
-  } else if (code != prm.end() && static_cast<objects::Section>(static_cast<int>(code->second)) != objects::Section::kUsbA) {
-    p.half_turn_symmetric = sides == prm.end() || static_cast<int>(sides->second) % 2 == 0;
+    p.symmetry_order = 2;
+  } else if (code != prm.end()) {
+    const auto section = static_cast<objects::Section>(static_cast<int>(code->second));
+    const int n = sides == prm.end() ? 1 : static_cast<int>(sides->second);
+    p.symmetry_order = section == objects::Section::kSquare      ? 4
+                       : section == objects::Section::kRectangle ? 2
+                       : section == objects::Section::kUsbA      ? 1
+                                                                 : std::max(1, n);
   }
   p.look_at_W = Vector3(0.5 * (s.start.x_m.lo + s.start.x_m.hi), 0.5 * (s.start.y_m.lo + s.start.y_m.hi), 0.03);
   p.views = s.start.views;

@@ -32,13 +32,14 @@ struct PickSetup {
   const objects::ObjectInstance* fixture = nullptr;
   std::string held_keypoint = "peg_end";
   Isometry3 X_WO_table = Isometry3::Identity();  // where the object is put (it settles from there)
+  double settle_s = 0.4;                         // how long it is left to settle before the camera looks
   Isometry3 X_WH = Isometry3::Identity();        // the fixture body, true (the world)
   // The closed-loop start as the method perceives it: where the held keypoint is to be
   // (PegStartPose, WipingStartPose of the perceived fixture). The kPAM target meets its
   // position, its z axis and its x axis.
   Isometry3 X_WK_start_est = Isometry3::Identity();
-  bool half_turn_symmetric = false;              // the task is the same with the object turned by 180°
-                                                 // about K's z (the target then keeps the nearer of ±x)
+  int symmetry_order = 1;                        // the task is the same with the object turned by
+                                                 // 360°/n about K's z (the target may relabel K so)
   Vector3 look_at_W = Vector3(0.45, -0.25, 0.03);  // the pick region's centre: where the camera looks
   std::vector<CameraView> views;                 // around look_at_W (azimuth about z, elevation)
   double view_distance_m = 0.30;
@@ -56,8 +57,8 @@ struct PickOutcome {
   std::string detail;
   Isometry3 X_GO = Isometry3::Identity();      // the achieved grasp (true; builds the next world)
   Isometry3 X_GK_est = Isometry3::Identity();  // what the methods use: detection × kinematics
-  bool keypoint_turned = false;           // X_GK_est is the detection's keypoint turned by 180° about its
-                                          // z (half-turn-symmetric tasks; the truth to compare with likewise)
+  double keypoint_turn_rad = 0;           // X_GK_est is the detection's keypoint turned by this about its
+                                          // z (a symmetric fit's relabelling; the truth to compare with likewise)
   Isometry3 X_WK_detected = Isometry3::Identity(), X_WK_true = Isometry3::Identity();  // at detection
   int cloud_points = 0;
   double finger_q = 0;                    // each finger's joint position once closed

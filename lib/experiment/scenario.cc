@@ -450,7 +450,7 @@ void ReadHole(FieldReader& r, const Json& root, objects::HoleParams* h) {
 void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
   if (!root.contains("start")) return;
   const Json& j = root.at("start");
-  if (!r.Object(j, "/start", {"mode", "region", "detector", "oracle_noise", "camera", "grip_force_N"})) return;
+  if (!r.Object(j, "/start", {"mode", "region", "faces", "detector", "oracle_noise", "camera", "grip_force_N"})) return;
   r.String(j, "/start", "mode", true, &st->mode);
   if (st->mode != "grasped" && st->mode != "on_table") {
     r.Error("/start/mode", "expected \"grasped\" or \"on_table\", got \"" + st->mode + "\"");
@@ -461,6 +461,24 @@ void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
       r.RangeField(g, "/start/region", "x_mm", Unit::kMm, kPlacementMm, &st->x_m);
       r.RangeField(g, "/start/region", "y_mm", Unit::kMm, kPlacementMm, &st->y_m);
       r.RangeField(g, "/start/region", "yaw_deg", Unit::kDeg, kYawDeg, &st->yaw_rad);
+    }
+  }
+  if (j.contains("faces")) {
+    const Json& f = j.at("faces");
+    if (!f.is_array() || f.empty() || f.size() > 2) {
+      r.Error("/start/faces", "expected an array of 1 or 2 of \"standing\", \"lying\", got " + internal::Excerpt(f));
+    } else {
+      st->faces.clear();
+      for (size_t i = 0; i < f.size(); ++i) {
+        const std::string fp = Child("/start/faces", i);
+        if (!f[i].is_string() || (f[i] != "standing" && f[i] != "lying")) {
+          r.Error(fp, "expected \"standing\" or \"lying\", got " + internal::Excerpt(f[i]));
+        } else if (Contains(st->faces, f[i].get<std::string>())) {
+          r.Error(fp, "expected each face once; \"" + f[i].get<std::string>() + "\" is listed twice");
+        } else {
+          st->faces.push_back(f[i].get<std::string>());
+        }
+      }
     }
   }
   r.String(j, "/start", "detector", true, &st->detector);
@@ -648,6 +666,15 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   ReadHole(r, root, &s.hole);
   bool hole_clean = errors.size() == errors_before_hole;
   ReadStart(r, root, &s.start);
+  if (Contains(s.start.faces, std::string("lying"))) {
+    if (s.task != "peg_hole" && s.task != "usb_port") {
+      r.Error("/start/faces", "expected \"lying\" only for pegs and USB drives (task peg_hole or usb_port); a brick "
+                              "rests studs up, an eraser pad down");
+    } else if (s.start.detector == "geometric") {
+      r.Error("/start/detector", "expected \"oracle\" with \"lying\" in /start/faces: the geometric detector finds "
+                                 "pegs standing on their tip");
+    }
+  }
   const size_t errors_before_lego = errors.size();
   ReadLego(r, root, &s.lego);
   const bool lego_clean = errors.size() == errors_before_lego;

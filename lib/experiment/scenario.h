@@ -88,6 +88,10 @@ struct StartSpec {
   Range x_m{0.45, 0.45};
   Range y_m{-0.25, -0.25};
   Range yaw_rad{-M_PI, M_PI};
+  // The resting faces drawn from, one per trial: "standing" (a peg or drive on its tip, a brick
+  // studs up, an eraser pad down) or "lying" (a peg or drive on its side, dropped turned about its
+  // axis by a random angle: it settles onto a face).
+  std::vector<std::string> faces{"standing"};
   std::string detector = "oracle";  // or "geometric" (pegs standing on their tip)
   double oracle_position_sigma_m = 0.001;
   double oracle_orientation_sigma_rad = 1.0 * M_PI / 180;

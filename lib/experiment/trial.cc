@@ -227,10 +227,10 @@ std::optional<PickOutcome> PickForTrial(const Scenario& s, const InstancePair& i
   return std::nullopt;
 }
 
-// The turn of the keypoint the pick's X_GK_est is of, relative to the object's own (identity, or a
-// half turn about z for a symmetric task).
+// The turn of the keypoint the pick's X_GK_est is of, relative to the object's own (about its z:
+// a symmetric fit's relabelling, PickOutcome::keypoint_turn_rad).
 Isometry3 KeypointTurn(const PickOutcome& pick) {
-  return pick.keypoint_turned ? Isometry3(Eigen::AngleAxisd(M_PI, Vector3::UnitZ())) : Isometry3::Identity();
+  return Isometry3(Eigen::AngleAxisd(pick.keypoint_turn_rad, Vector3::UnitZ()));
 }
 
 // ---- The whiteboard-wiping task (issue 7): its objects, agents, estimator and trial. ----

@@ -108,6 +108,40 @@ GraspPlan PlanTopGrasp(const std::vector<Vector3>& cloud, double table_z, const 
   return Plan(band, z_tip, Vector3(std::cos(th), std::sin(th), 0), g);
 }
 
+GraspPlan PlanTopGraspAtEnd(const std::vector<Vector3>& cloud, double table_z, const Vector3& axis_W,
+                            const GripperGeometry& g) {
+  GraspPlan fail;
+  const Vector3 a = Vector3(axis_W.x(), axis_W.y(), 0);
+  if (a.norm() < 1e-6) {
+    fail.detail = "the object's axis is vertical: not lying";
+    return fail;
+  }
+  const Vector3 u = a.normalized();
+  std::vector<double> along;
+  along.reserve(cloud.size());
+  for (const Vector3& p : cloud) along.push_back(p.dot(u));
+  const double s_end = Percentile(along, 0.995);
+  std::vector<Vector3> end;
+  for (const Vector3& p : cloud)
+    if (p.dot(u) >= s_end - g.pad_width_m - g.end_inset_m) end.push_back(p);
+  if (cloud.size() < kMinPoints || end.size() < kMinPoints) {
+    fail.detail = "too few points on the object's end";
+    return fail;
+  }
+  double z_tip = 0, z_top = 0;
+  const std::vector<Vector3> band = Band(end, table_z, g, &z_tip, &z_top);
+  if (band.size() < kMinPoints) {
+    fail.detail = "too few points on the object's end";
+    return fail;
+  }
+  GraspPlan plan = Plan(band, z_tip, Vector3(-u.y(), u.x(), 0), g);
+  if (!plan.ok) return plan;
+  // The pads centred over the end's last pad width, whatever the band's extent along the axis.
+  const Vector3 c = plan.X_WG.translation();
+  plan.X_WG.translation() = c + (s_end - g.end_inset_m - 0.5 * g.pad_width_m - c.dot(u)) * u;
+  return plan;
+}
+
 GraspPlan PlanTopGraspAcross(const std::vector<Vector3>& cloud, double table_z, const Vector3& closing,
                              const GripperGeometry& g) {
   double z_tip = 0, z_top = 0;

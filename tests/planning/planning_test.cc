@@ -100,6 +100,31 @@ TEST(GraspPlanner, AGraspOnAKnownBoxClosesAcrossItsNarrowSideAtItsCentre) {
   EXPECT_NEAR(g.X_WG.translation().z() - 0.015, 0.10 - 0.020, 0.001);
 }
 
+TEST(GraspPlanner, ALyingPegIsHeldAcrossItsHandleAtTheEndAwayFromItsTip) {
+  // A peg lying along u (yaw 0.3): a 14 mm shaft from the tip at the origin to 60 mm, then a
+  // handle 30 mm long, 26 mm wide and 16 mm high, both on the table.
+  std::mt19937_64 rng(5);
+  const double yaw = 0.3;
+  const Vector3 u = Eigen::AngleAxisd(yaw, Vector3::UnitZ()) * Vector3::UnitX();
+  const Vector3 tip(0.44, -0.26, 0.0);
+  std::vector<Vector3> cloud = BoxCloud(tip + 0.030 * u + Vector3(0, 0, 0.007), Vector3(0.060, 0.014, 0.014), yaw, rng);
+  const std::vector<Vector3> handle = BoxCloud(tip + 0.075 * u + Vector3(0, 0, 0.008), Vector3(0.030, 0.026, 0.016), yaw, rng);
+  cloud.insert(cloud.end(), handle.begin(), handle.end());
+  const GripperGeometry gripper;
+  const GraspPlan g = PlanTopGraspAtEnd(cloud, 0.0, u, gripper);
+  ASSERT_TRUE(g.ok) << g.detail;
+  EXPECT_NEAR(g.width_m, 0.026, 0.0015);                                   // across the handle
+  EXPECT_LT(std::abs(g.X_WG.linear().col(0).dot(u)), std::sin(1.0 * M_PI / 180));  // closes across the axis
+  // The pads' centre 2 mm + half a pad (10 mm) in from the handle's end at 90 mm, on the axis.
+  const Vector3 d = g.X_WG.translation() - tip;
+  EXPECT_NEAR(d.dot(u), 0.090 - gripper.end_inset_m - 0.5 * gripper.pad_width_m, 0.001);
+  EXPECT_LT(std::abs(d.dot(Vector3(-u.y(), u.x(), 0))), 0.0005);
+  // Fingertips at the table clearance (the handle is 16 mm high, less than the 20 mm depth).
+  EXPECT_NEAR(g.X_WG.translation().z() - gripper.finger_beyond_tool_m, gripper.tip_clearance_m, 1e-9);
+  // Told the axis is vertical, it refuses.
+  EXPECT_FALSE(PlanTopGraspAtEnd(cloud, 0.0, Vector3::UnitZ(), gripper).ok);
+}
+
 TEST(GraspPlanner, AnObjectWiderThanTheStrokeIsRefused) {
   std::mt19937_64 rng(4);
   const GraspPlan g = PlanTopGrasp(BoxCloud(Vector3(0.5, 0, 0.03), Vector3(0.2, 0.15, 0.06), 0, rng), 0.0);
