@@ -178,6 +178,12 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       return out;
     }
     out.X_WK_detected = det.X_WK;
+    // The detection's angle error up to the fit's symmetry (a square's quarter turns are one).
+    out.detection_error_rad = M_PI;
+    for (int k = 0; k < std::max(1, s.symmetry_order); ++k) {
+      const Matrix3 R_sym = din.X_WK_true.linear() * Eigen::AngleAxisd(2 * M_PI * k / std::max(1, s.symmetry_order), Vector3::UnitZ());
+      out.detection_error_rad = std::min(out.detection_error_rad, Eigen::AngleAxisd(R_sym.transpose() * det.X_WK.linear()).angle());
+    }
 
     // Grasp: planned on the cloud, the approach checked for collisions with the fingers open. An
     // object the detection finds lying (its keypoint's axis within 45° of horizontal) is held at

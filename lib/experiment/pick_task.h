@@ -60,6 +60,7 @@ struct PickOutcome {
   double keypoint_turn_rad = 0;           // X_GK_est is the detection's keypoint turned by this about its
                                           // z (a symmetric fit's relabelling; the truth to compare with likewise)
   Isometry3 X_WK_detected = Isometry3::Identity(), X_WK_true = Isometry3::Identity();  // at detection
+  double detection_error_rad = 0;         // their angle, up to the fit's symmetry (symmetry_order)
   int cloud_points = 0;
   double finger_q = 0;                    // each finger's joint position once closed
   VectorX q_end;                          // the arm at the closed-loop start

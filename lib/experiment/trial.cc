@@ -214,7 +214,7 @@ std::optional<PickOutcome> PickForTrial(const Scenario& s, const InstancePair& i
     const PickOutcome pick = RunScenarioPick(s, inst, robot, held_keypoint, X_WH, X_WK_start_est, d);
     const Isometry3 E = pick.X_WK_true.inverse() * pick.X_WK_detected;
     r->peg_keypoint_error_m = E.translation().norm();
-    r->peg_keypoint_error_rad = Angle(E);
+    r->peg_keypoint_error_rad = pick.detection_error_rad;  // (up to the fit's symmetry)
     r->sim_time_s = pick.sim_time_s;
     if (pick.ok) return pick;
     r->failure = pick.failure;
