@@ -7,6 +7,7 @@
 #        scripts/paper.sh --pick [OUT_DIR]   the *_pick.json variants (start on the table) → results/paper_pick
 set -euo pipefail
 cd "$(dirname "$0")/.."
+args="$*"
 pick=0
 if [ "${1:-}" = "--pick" ]; then pick=1; shift; fi
 if [ $pick = 1 ]; then out="${1:-results/paper_pick}"; else out="${1:-results/paper}"; fi
@@ -32,7 +33,7 @@ wall=$(( $(date +%s) - start ))
 {
   if [ $pick = 1 ]; then echo "# Tables I and II, every task, starting on the table (the pick)"; else echo "# Tables I and II, every task"; fi
   echo
-  echo "Made by \`scripts/paper.sh $*\` (\`-j $jobs\`) with \`$(build/kpam2 --version | head -n 1)\` in ${wall} s on $(nproc) cores."
+  echo "Made by \`scripts/paper.sh${args:+ $args}\` (\`-j $jobs\`) with \`$(build/kpam2 --version | head -n 1)\` in ${wall} s on $(nproc) cores."
   echo "The combined tables are [table.md](table.md) (also .csv, .tex), the report [report.html](report.html);"
   echo "each scenario's run is in its directory (logs and generated objects are not committed)."
 } > "$out/RUN.md"

@@ -206,6 +206,7 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
       for (int i : arm) at_limit |= q[i] < q_lo[i] + kJointLimitMargin || q[i] > q_hi[i] - kJointLimitMargin;
       if (at_limit) {
         out.failure = Failure::kJointLimit;
+        out.detail = JointAtLimit(robot, q, arm);
         break;
       }
       if (a.done && done_at < 0) done_at = world.time_s();
@@ -261,6 +262,8 @@ PegHoleOutcome RunPegHoleTrial(const RobotModel& robot, const PegHoleTrialSetup&
     if (done_at < 0) out.detail = "time limit reached";
   } else if (out.detail.empty()) {
     out.detail = "peg state: " + ToString(geometric);
+  } else if (out.failure == Failure::kJointLimit) {
+    out.detail += "; peg state: " + ToString(geometric);
   }
   return out;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "common/error.h"
 #include "experiment/runner.h"
@@ -295,9 +296,10 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     az.axis_K = Vector3::UnitZ();
     az.target_W = s.X_WK_start_est.linear().col(2);
     // The x target: the start's x. For a task with an n-fold symmetric fit the keypoint may as
-    // well be taken turned by k·360°/n about its z (the same object, relabelled): the turns whose
-    // x is nearest the start's are tried first, the next when the arm cannot reach one; the turn
-    // is reported (PickOutcome::keypoint_turn_rad) so that the trial starts where the pick ended.
+    // well be taken turned by k·360°/n about its z (the same object, relabelled); the turns are
+    // ordered by how near their x is to the start's (the first wins a tie below), and the one
+    // chosen is reported (PickOutcome::keypoint_turn_rad) so that the trial starts where the
+    // pick ended.
     const Vector3 x_start = s.X_WK_start_est.linear().col(0);
     std::vector<double> turns;
     const int n_sym = std::max(1, s.symmetry_order);
@@ -307,12 +309,20 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       return -(X_WK_now.linear() * Eigen::AngleAxisd(turn, Vector3::UnitZ()) * Vector3::UnitX()).dot(x_start);
     };
     std::stable_sort(turns.begin(), turns.end(), [&](double a, double b) { return misfit(a) < misfit(b); });
+    // Each turn's target, arm configurations and path; of those that work, the one whose start
+    // configuration keeps the arm's joints farthest from their limits (the closed loop moves
+    // from there).
     const RobotModel& held = w.robot();
     const VectorX q_lifted = w.q();
-    IkResult up, above, final_q;
-    why.clear();
+    const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
+    const std::vector<int> arm = robot.ChainPositions(tool);
+    struct Candidate {
+      double turn = 0, margin = -1e9;
+      VectorX q_up, q_above, q_target;
+    };
+    std::optional<Candidate> best;
+    std::string ik_why, hit_why;
     for (const double turn : turns) {
-      out.keypoint_turn_rad = turn;
       prob.X_WK = {X_WK_now * Isometry3(Eigen::AngleAxisd(turn, Vector3::UnitZ()))};
       planning::KeypointAxisTerm ax;
       ax.axis_K = Vector3::UnitX();
@@ -320,7 +330,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       prob.axes = {az, ax};
       const planning::KpamTargetResult target = planning::SolveKpamTarget(prob);
       if (!target.feasible) {
-        why = "kPAM target infeasible: " + target.detail;
+        ik_why = "kPAM target infeasible: " + target.detail;
         continue;
       }
       const Isometry3 X_WG_target = target.T * X_WG_lifted;
@@ -330,29 +340,39 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
           std::max(X_WG_lifted.translation().z(), X_WG_target.translation().z()) + kAboveTargetM + extent;
       Isometry3 X_WG_above = X_WG_target;
       X_WG_above.translation().z() += kAboveTargetM;
-      up = ik(X_WG_up, q_lifted, held);
-      above = ik(X_WG_above, up.q, held);
-      final_q = ik(X_WG_target, above.q, held);
-      if (up.converged && above.converged && final_q.converged) break;
-      why = "no arm configuration for the kPAM target";
+      const IkResult up = ik(X_WG_up, q_lifted, held);
+      const IkResult above = ik(X_WG_above, up.q, held);
+      const IkResult final_q = ik(X_WG_target, above.q, held);
+      if (!up.converged || !above.converged || !final_q.converged) {
+        ik_why = "no arm configuration for the kPAM target";
+        continue;
+      }
+      Candidate c;
+      c.turn = turn;
+      c.q_up = WithFingers(up.q, fingers, out.finger_q);
+      c.q_above = WithFingers(above.q, fingers, out.finger_q);
+      c.q_target = WithFingers(final_q.q, fingers, out.finger_q);
+      std::string hit;
+      for (const auto& [a, b] : {std::pair{q_lifted, c.q_up}, std::pair{c.q_up, c.q_above}, std::pair{c.q_above, c.q_target}}) {
+        if (hit.empty()) hit = SegmentCollision(w, a, b, {});
+      }
+      if (!hit.empty()) {
+        hit_why = hit;
+        continue;
+      }
+      c.margin = 1e9;
+      for (int i : arm) c.margin = std::min({c.margin, c.q_target[i] - q_lo[i], q_hi[i] - c.q_target[i]});
+      if (!best || c.margin > best->margin) best = c;
     }
-    if (!up.converged || !above.converged || !final_q.converged) {
-      out.failure = Failure::kIkFailed;
-      out.detail = why;
+    if (!best) {
+      // A path that collides is the nearer miss: the arm could reach the start, not safely.
+      out.failure = hit_why.empty() ? Failure::kIkFailed : Failure::kCollisionInTransit;
+      out.detail = hit_why.empty() ? ik_why : hit_why;
       return out;
     }
-    out.X_GK_est = out.X_GK_est * Isometry3(Eigen::AngleAxisd(out.keypoint_turn_rad, Vector3::UnitZ()));
-    const VectorX q_up = WithFingers(up.q, fingers, out.finger_q);
-    const VectorX q_above = WithFingers(above.q, fingers, out.finger_q);
-    const VectorX q_target = WithFingers(final_q.q, fingers, out.finger_q);
-    for (const auto& [a, b] : {std::pair{q_lifted, q_up}, std::pair{q_up, q_above}, std::pair{q_above, q_target}}) {
-      const std::string hit = SegmentCollision(w, a, b, {});
-      if (!hit.empty()) {
-        out.failure = Failure::kCollisionInTransit;
-        out.detail = hit;
-        return out;
-      }
-    }
+    out.keypoint_turn_rad = best->turn;
+    out.X_GK_est = out.X_GK_est * Isometry3(Eigen::AngleAxisd(best->turn, Vector3::UnitZ()));
+    const VectorX &q_up = best->q_up, &q_above = best->q_above, &q_target = best->q_target;
     MoveJoints(w, q_lifted, q_up, 0.8, 0.0);
     MoveJoints(w, q_up, q_above, 1.5, 0.1);
     MoveJoints(w, q_above, q_target, 1.0, 0.3);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <deque>
 
@@ -98,6 +99,23 @@ RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vect
   return robot.WithAttachedBody(ArmFrames{}.tool_link, "payload_estimate", Isometry3::Identity(), payload, {}, {});
 }
 
+
+std::string JointAtLimit(const RobotModel& robot, const VectorX& q, const std::vector<int>& arm) {
+  const VectorX lo = robot.PositionLower(), hi = robot.PositionUpper();
+  int worst = -1;
+  double margin = 1e9;
+  for (int i : arm) {
+    const double m = std::min(q[i] - lo[i], hi[i] - q[i]);
+    if (m < margin) margin = m, worst = i;
+  }
+  if (worst < 0) return "";
+  std::string name = "joint " + std::to_string(worst);
+  for (const Link& l : robot.links())
+    if (l.q_index == worst) name = l.joint_name;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s at %.4f rad (limits %.4f, %.4f)", name.c_str(), q[worst], lo[worst], hi[worst]);
+  return buf;
+}
 
 VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m) {
   if (q_seed.size() != robot.num_positions()) return VectorX();
@@ -247,6 +265,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
       for (int i : arm) at_limit |= q[i] < q_lo[i] + kJointLimitMargin || q[i] > q_hi[i] - kJointLimitMargin;
       if (at_limit) {
         out.failure = Failure::kJointLimit;
+        out.detail = JointAtLimit(robot, q, arm);
         break;
       }
       if (a.done && done_at < 0) done_at = world.time_s();

@@ -33,6 +33,10 @@ sim::BodySpec FromInstance(const objects::ObjectInstance& o, const Isometry3& X_
 RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vector6& F_rest_S, const Isometry3& X_GK_est,
                            double g);
 
+// Which of the `arm` joints is nearest its limit at q, for a failure's detail: "iiwa_joint_6 at
+// 2.0920 rad (limits -2.0944, 2.0944)".
+std::string JointAtLimit(const RobotModel& robot, const VectorX& q, const std::vector<int>& arm);
+
 // ---- The trial lifecycle's steps, shared by the tasks ----
 
 // The start of a trial: the arm (`robot`, without the held object) at the configuration that puts
