@@ -18,17 +18,19 @@ constexpr double kPayloadId_s = 0.10;        // payload identification at rest b
 constexpr double kJointLimitMargin = 0.005;  // rad: touching a limit this closely is a failure
 constexpr double kContactFrameN = 0.5;       // the "contact" keyframe: first tool-side contact above this
 
-// IK from the arm's usual seed (elbow bent, facing X_WK) or from `seed`.
-IkResult SolveStart(const RobotModel& robot, const Isometry3& X_GK, const Isometry3& X_WK, const VectorX* seed_q) {
+// The arm's usual seed: elbow bent, facing X_WK.
+VectorX DefaultSeed(const RobotModel& robot, const Isometry3& X_WK) {
   VectorX seed = VectorX::Zero(robot.num_positions());
-  if (seed_q) {
-    seed = *seed_q;
-  } else {
-    seed[1] = 0.5;
-    seed[3] = -1.6;
-    seed[5] = 1.0;
-    seed[0] = std::atan2(X_WK.translation().y(), X_WK.translation().x());
-  }
+  seed[1] = 0.5;
+  seed[3] = -1.6;
+  seed[5] = 1.0;
+  seed[0] = std::atan2(X_WK.translation().y(), X_WK.translation().x());
+  return seed;
+}
+
+// IK from the arm's usual seed or from `seed_q`.
+IkResult SolveStart(const RobotModel& robot, const Isometry3& X_GK, const Isometry3& X_WK, const VectorX* seed_q) {
+  const VectorX seed = seed_q ? *seed_q : DefaultSeed(robot, X_WK);
   return SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK, X_WK, seed,
                                 400);
 }
@@ -117,9 +119,9 @@ std::string JointAtLimit(const RobotModel& robot, const VectorX& q, const std::v
   return buf;
 }
 
-VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m) {
-  if (q_seed.size() != robot.num_positions()) return VectorX();
+VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m, const Isometry3& X_WK_start) {
   VectorX seed = q_seed;
+  if (q_seed.size() != robot.num_positions()) seed = DefaultSeed(robot, X_WK_start);
   for (const std::string& finger : ArmFrames{}.finger_joints)
     for (const Link& l : robot.links())
       if (l.joint_name == finger && l.q_index >= 0) seed[l.q_index] = finger_opening_m;

@@ -1,4 +1,5 @@
-// Pieces shared by the tasks' trial lifecycles (peg_hole_task.cc, wiping_task.cc): the table,
+// Pieces shared by the tasks' trial lifecycles (peg_hole_task.cc, wiping_task.cc — the start, the payload
+// identification and the closed loop run here for every task): the table,
 // object instances as simulation bodies, and payload identification from the wrist sensor.
 // Internal to kpam2_experiment.
 #pragma once
@@ -55,9 +56,9 @@ TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Iso
                            const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link,
                            const VectorX& seed = VectorX());
 
-// The IK seed of a start: `q_seed` (the pick's end) when set, else empty; with the fingers at
-// `finger_opening_m` either way when q_seed is set.
-VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m);
+// The IK seed of a start: `q_seed` (the pick's end) when set, else the arm's usual seed towards
+// X_WK_start (elbow bent); the fingers at `finger_opening_m` either way.
+VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m, const Isometry3& X_WK_start);
 
 // The rest of a trial's loop, as the tasks share it: payload identification at rest (the arm held
 // at the start for 0.1 s, the mean wrist reading, IdentifyPayload with the perceived X_GK — the
@@ -112,5 +113,18 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
                                      const TrialStart& start, const std::string& grasped_keypoint,
                                      const OrientedKeypoint& fixture, Agent& agent, const AfterStep& after_step,
                                      const FrameHook& hook);
+
+// The loop's outcome into a task's outcome (its fields of the same names).
+template <class Outcome>
+void TakeLoopResult(const ControlLoopResult& run, Outcome* out) {
+  out->failure = run.failure;
+  out->detail = run.detail;
+  out->last_phase = run.last_phase;
+  out->peak_force_N = run.peak_force_N;
+  out->peak_penetration_m = run.peak_penetration_m;
+  out->physics_wall_s = run.physics_wall_s;
+  out->steps = run.steps;
+  out->sim_time_s = run.sim_time_s;
+}
 
 }  // namespace kpam2::experiment

@@ -170,7 +170,7 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
   // Start: the perceived pad over the middle of the perceived strip's start, pad down.
   const Isometry3 X_WK_start = WipingStartPose(s.X_WB_est, s.criteria.strip_width_m, s.approach_height_m);
   const TrialStart start = PlaceArmAtStart(world, robot, s.X_GK_est, X_WK_start, s.estimate_grasped, eraser_link,
-                                           StartSeed(robot, s.q_seed, s.finger_opening_m));
+                                           StartSeed(robot, s.q_seed, s.finger_opening_m, X_WK_start));
   out.X_GK_used = start.X_GK;
   out.estimate = start.estimate;
   if (start.failure != Failure::kNone) {
@@ -197,19 +197,8 @@ WipingOutcome RunWipingTrial(const RobotModel& robot, const WipingTrialSetup& s,
   // Payload identification at rest (the controller never sees the true eraser), then the loop.
   const ControlLoopResult run = IdentifyAndRunLoop(world, robot, LoopSettingsOf(s, kHoldAfterDone_s), start,
                                                    "pad_center", {"board_edge", s.X_WB_est}, agent, score, hook);
-  if (!run.identified) {
-    out.failure = run.failure;
-    out.detail = run.detail;
-    return out;
-  }
-  out.failure = run.failure;
-  out.detail = run.detail;
-  out.last_phase = run.last_phase;
-  out.peak_force_N = run.peak_force_N;
-  out.peak_penetration_m = run.peak_penetration_m;
-  out.physics_wall_s = run.physics_wall_s;
-  out.steps = run.steps;
-  out.sim_time_s = run.sim_time_s;
+  TakeLoopResult(run, &out);
+  if (!run.identified) return out;
   out.trial_wall_s = std::chrono::duration<double>(Clock::now() - trial_start).count();
   out.coverage = grid.Coverage();
   out.length_coverage = grid.LengthCoverage();
