@@ -4,6 +4,7 @@ add_library(kpam2_experiment_io STATIC
   json_fields.cc
   scenario.cc
   scenario_resolved.cc
+  scenario_tasks.cc
   trial_record.cc
   read_trials.cc
   tables.cc
