@@ -7,7 +7,7 @@
 
 #include "agent/insertion_agent.h"
 #include "agent/open_loop_agent.h"
-#include "experiment/peg_hole_task.h"
+#include "tasks/insertion/insertion_task.h"
 #include "objects/peg_hole.h"
 
 namespace kpam2::experiment {

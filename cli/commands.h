@@ -44,6 +44,8 @@ int RunRobotInfo(const std::string& urdf);
 int RunRun(const RunOptions& options);
 int RunMerge(const MergeOptions& options);
 int RunValidate(const std::string& scenario);
+// Lists the registered tasks (tasks/registry.h): id, Table I row, catalog, own scenario blocks.
+int RunTasks();
 int RunTable(const std::vector<std::string>& dirs, const std::string& out_dir);
 // kpam2 gallery: every instance of the scenario's category beside its fixture, keypoint frames drawn.
 int RunGallery(const std::string& scenario_path, const std::string& out_dir);

@@ -10,8 +10,8 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
-#include "experiment/runner.h"
-#include "experiment/scenario.h"
+#include "run/runner.h"
+#include "scenario/scenario.h"
 #include "render/mesh.h"
 #include "render/renderer.h"
 
@@ -54,8 +54,8 @@ int RunGallery(const std::string& scenario_path, const std::string& out_dir) {
   std::vector<cv::Mat> tiles;
   for (const experiment::InstanceSpec& spec : s.instances) {
     const experiment::InstanceObjects inst = experiment::BuildInstanceObjects(s, spec, objects_out);
-    const render::TriangleMesh peg_mesh = render::LoadMesh(inst.peg.render_mesh_path);
-    const render::TriangleMesh hole_mesh = render::LoadMesh(inst.hole.render_mesh_path);
+    const render::TriangleMesh peg_mesh = render::LoadMesh(inst.held.render_mesh_path);
+    const render::TriangleMesh hole_mesh = render::LoadMesh(inst.fixture.render_mesh_path);
     const Eigen::AlignedBox3f peg_box = render::BoundingBox(peg_mesh), hole_box = render::BoundingBox(hole_mesh);
     const double peg_len = peg_box.sizes().z(), reach = std::max<double>(peg_box.sizes().maxCoeff(), hole_box.sizes().maxCoeff());
     const double frame_len = std::clamp(0.25 * reach, 0.012, 0.04);
@@ -83,17 +83,17 @@ int RunGallery(const std::string& scenario_path, const std::string& out_dir) {
     render::RenderItem h;
     h.mesh = &hole_mesh;
     h.X_WM = X_WH;
-    h.rgb = inst.hole.rgba.head<3>().cast<float>();
+    h.rgb = inst.fixture.rgba.head<3>().cast<float>();
     scene.items.push_back(h);
     render::RenderItem p;
     p.mesh = &peg_mesh;
     p.X_WM = X_WO;
-    p.rgb = inst.peg.rgba.head<3>().cast<float>();
+    p.rgb = inst.held.rgba.head<3>().cast<float>();
     scene.items.push_back(p);
-    for (const auto& [name, X_OK] : inst.peg.keypoints) {
+    for (const auto& [name, X_OK] : inst.held.keypoints) {
       if (name == "peg_end") AddFrame(X_WO * X_OK, frame_len, bar, &scene);
     }
-    for (const auto& [name, X_HK] : inst.hole.keypoints) AddFrame(X_WH * X_HK, frame_len, bar, &scene);
+    for (const auto& [name, X_HK] : inst.fixture.keypoints) AddFrame(X_WH * X_HK, frame_len, bar, &scene);
 
     const Vector3 target(0, 0, 0.5 * (fixture_height + fixture_height + 0.01 + peg_len));
     const double distance = 2.2 * std::max(gap + reach, peg_len + fixture_height);

@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
   CLI::App* validate_cmd = app.add_subcommand("validate", "Check a scenario without running it");
   validate_cmd->add_option("scenario", validate_path, "Scenario JSON")->required();
 
+  CLI::App* tasks_cmd = app.add_subcommand("tasks", "List the tasks a scenario may name (the task registry)");
+
   std::vector<std::string> table_dirs;
   CLI::App* table_cmd = app.add_subcommand("table", "Rebuild the tables from one or more result directories");
   table_cmd->add_option("dirs", table_dirs, "Directories holding trials.jsonl")->required();
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
     if (*run_cmd) return kpam2::cli::RunRun(run);
     if (*merge_cmd) return kpam2::cli::RunMerge(merge);
     if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
+    if (*tasks_cmd) return kpam2::cli::RunTasks();
     if (*table_cmd) return kpam2::cli::RunTable(table_dirs, table_out);
     if (*gallery_cmd) return kpam2::cli::RunGallery(gallery_scenario, gallery_out);
     if (*report_cmd) return kpam2::cli::RunReport(report_dir);

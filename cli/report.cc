@@ -12,7 +12,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
-#include "experiment/tables.h"
+#include "report/tables.h"
 
 namespace kpam2::cli {
 namespace {

@@ -11,10 +11,11 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
-#include "experiment/merge.h"
-#include "experiment/runner.h"
-#include "experiment/scenario.h"
-#include "experiment/tables.h"
+#include "run/merge.h"
+#include "run/runner.h"
+#include "scenario/scenario.h"
+#include "report/tables.h"
+#include "tasks/registry.h"
 
 namespace kpam2::cli {
 namespace {
@@ -79,6 +80,17 @@ std::string Quote(const std::string& s) {
 }
 
 }  // namespace
+
+int RunTasks() {
+  std::printf("%-12s %-20s %-16s %s\n", "task", "Table I row", "catalog", "own scenario blocks");
+  for (const experiment::Task* t : experiment::AllTasks()) {
+    std::string blocks;
+    for (const std::string& b : t->block_keys()) blocks += (blocks.empty() ? "" : ", ") + b;
+    std::printf("%-12s %-20s %-16s %s\n", t->id().c_str(), t->title().c_str(), ("objects/" + t->catalog_dir()).c_str(),
+                blocks.empty() ? "-" : blocks.c_str());
+  }
+  return 0;
+}
 
 int RunValidate(const std::string& scenario_path) {
   const experiment::Scenario s = experiment::LoadScenario(scenario_path, ObjectsDir());

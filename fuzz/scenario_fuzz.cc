@@ -15,7 +15,7 @@
 #include <unistd.h>
 
 #include "common/error.h"
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 namespace {
 

@@ -39,25 +39,56 @@ add_library(kpam2_viz STATIC viz/world_scene.cc)
 target_include_directories(kpam2_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_viz PUBLIC kpam2_sim kpam2_render)
 add_subdirectory(objects)
-add_subdirectory(experiment)
 
-# The trial runner and the peg-hole task (needs the simulator, the objects, the tables, renders).
-add_library(kpam2_experiment STATIC
-  experiment/draws.cc
-  experiment/peg_hole_task.cc
-  experiment/lego_task.cc
-  experiment/pick_task.cc
-  experiment/task_common.cc
-  experiment/wiping_task.cc
-  experiment/runner.cc
-  experiment/sweep.cc
-  experiment/progress.cc
-  experiment/merge.cc
-  experiment/trial_log.cc
-  experiment/trial.cc
+# The experiment, in layers (lib/README.md): the scenario format, the trial records, the tasks
+# (tasks/registry.h; one folder each) with the generic trial, the tables, the runner.
+#   kpam2_scenario  scenario format: typed structs, strict reading, resolved files, the draws
+add_library(kpam2_scenario STATIC
+  scenario/json_fields.cc
+  scenario/scenario.cc
+  scenario/scenario_resolved.cc
+  scenario/scenario_start.cc
+  scenario/draws.cc
 )
-target_include_directories(kpam2_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_experiment PUBLIC kpam2_experiment_io kpam2_objects kpam2_viz kpam2_pose kpam2_planning PRIVATE opencv_videoio)
+target_include_directories(kpam2_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_scenario PUBLIC kpam2_core kpam2_objects nlohmann_json::nlohmann_json)
+
+#   kpam2_results   trials.jsonl records: the failure taxonomy, writing and reading lines
+add_library(kpam2_results STATIC results/trial_record.cc results/read_trials.cc)
+target_include_directories(kpam2_results PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_results PUBLIC kpam2_scenario)
+
+#   kpam2_tasks     the Task interface, the registry, the generic trial and every task's folder
+add_library(kpam2_tasks STATIC
+  tasks/registry.cc
+  tasks/trial.cc
+  tasks/common/task_common.cc
+  tasks/common/pick.cc
+  tasks/common/trial_log.cc
+  tasks/insertion/insertion_task.cc
+  tasks/insertion/task_def.cc
+  tasks/lego/lego_task.cc
+  tasks/lego/task_def.cc
+  tasks/wiping/wiping_task.cc
+  tasks/wiping/task_def.cc
+)
+target_include_directories(kpam2_tasks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_tasks PUBLIC kpam2_scenario kpam2_results kpam2_objects kpam2_viz kpam2_pose kpam2_planning
+  PRIVATE opencv_videoio)
+
+#   kpam2_report    Tables I and II (Markdown, CSV, LaTeX) from records; task titles from the registry
+add_library(kpam2_report STATIC report/tables.cc)
+target_include_directories(kpam2_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_report PUBLIC kpam2_results kpam2_tasks)
+
+#   kpam2_run       the runner: threads or processes, shards, resume, merge, progress
+add_library(kpam2_run STATIC run/runner.cc run/sweep.cc run/progress.cc run/merge.cc)
+target_include_directories(kpam2_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kpam2_run PUBLIC kpam2_tasks kpam2_report)
+
+# Everything above, for the CLI, the tests and the benches.
+add_library(kpam2_experiment INTERFACE)
+target_link_libraries(kpam2_experiment INTERFACE kpam2_run)
 
 # Rigid registration for the 6-DOF-pose baseline (Kabsch, mesh sampling, point-to-plane ICP).
 # Deliberately not on kpam2_core: Eigen and the header-only nanoflann only, so it builds in seconds.

@@ -61,3 +61,9 @@ gtest_discover_tests(pose_test DISCOVERY_TIMEOUT 60)
 add_executable(planning_test planning/planning_test.cc)
 target_link_libraries(planning_test PRIVATE kpam2_planning GTest::gtest_main)
 gtest_discover_tests(planning_test DISCOVERY_TIMEOUT 60)
+
+# A toy task added by its own file and one registry line (tests/tasks/), and the layout's rules.
+add_executable(toy_task_test tasks/toy_task_test.cc)
+target_link_libraries(toy_task_test PRIVATE kpam2_experiment GTest::gtest_main)
+gtest_discover_tests(toy_task_test DISCOVERY_TIMEOUT 60)
+add_test(NAME layout_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/arch/layout_test.sh $<TARGET_FILE:kpam2> ${CMAKE_SOURCE_DIR})

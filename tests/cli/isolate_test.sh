@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Faults during a run, through the CLI, with the test-only fault injection KPAM2_INJECT_FAULT
-# (lib/experiment/runner.h): with --isolate a trial whose process dies (SIGSEGV, SIGABRT, SIGKILL)
+# (lib/run/runner.h): with --isolate a trial whose process dies (SIGSEGV, SIGABRT, SIGKILL)
 # becomes a `crash` record and every other record equals a clean run's; an exception in an agent is
 # an `error` record with or without --isolate; a crash without --isolate kills the run, and --resume
 # finishes it identical to a clean run; --isolate alone changes no result; Ctrl-C with --isolate

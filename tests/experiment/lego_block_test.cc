@@ -8,8 +8,8 @@
 
 #include "agent/lego_agent.h"
 #include "agent/open_loop_agent.h"
-#include "experiment/lego_task.h"
-#include "experiment/peg_hole_task.h"
+#include "tasks/lego/lego_task.h"
+#include "tasks/insertion/insertion_task.h"
 #include "objects/lego.h"
 #include "robot/robot_model.h"
 #include "sim/world.h"
@@ -115,7 +115,7 @@ PegHoleTrialSetup Trial(const Bricks& f, const Isometry3& error) {
   s.hole = &f.plate;
   s.held_keypoint = "brick_bottom";
   s.fixture_keypoint = "stud_target";
-  s.scoring = Scoring::kBrickOnStuds;
+  s.score_end = ScoreBrickOnStuds;
   s.finger_opening_m = 0.5 * f.brick.grasp_width_m;
   s.X_GO = f.brick.X_OG_nominal.inverse();
   s.X_GK_est = s.X_GO * f.brick.keypoints.at("brick_bottom");

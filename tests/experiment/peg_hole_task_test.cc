@@ -1,5 +1,5 @@
 // Physical facts about the peg-hole task: what the methods do is decided by the Bullet world.
-#include "experiment/peg_hole_task.h"
+#include "tasks/insertion/insertion_task.h"
 
 #include <cmath>
 #include <unistd.h>
@@ -13,8 +13,8 @@
 
 #include "agent/insertion_agent.h"
 #include "agent/open_loop_agent.h"
-#include "experiment/runner.h"
-#include "experiment/scenario.h"
+#include "run/runner.h"
+#include "scenario/scenario.h"
 #include "objects/peg_hole.h"
 
 namespace kpam2::experiment {

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "experiment/peg_hole_task.h"
-#include "experiment/pick_task.h"
+#include "tasks/insertion/insertion_task.h"
+#include "tasks/common/pick.h"
 #include "objects/peg_hole.h"
 #include "perception/keypoint_detector.h"
 #include "perception/wrist_camera.h"

@@ -1,5 +1,5 @@
 // The runner's test-only fault injection (KPAM2_INJECT_FAULT): what it accepts and what it refuses.
-#include "experiment/runner.h"
+#include "run/runner.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 #include <gtest/gtest.h>
 
@@ -7,6 +7,8 @@
 
 #include "common/error.h"
 #include "experiment_fixtures.h"
+#include "tasks/registry.h"
+#include "tasks/wiping/task_def.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -574,18 +576,18 @@ TEST_F(WipingScenarioTest, ReadsTheWipingBlockInSiUnitsWithDefaults) {
   const Scenario s = LoadScenario(WriteScenario(j), objects());
   EXPECT_EQ(s.task, "wiping");
   EXPECT_EQ(CatalogDir("wiping"), "erasers");
-  EXPECT_DOUBLE_EQ(s.wiping.strip_length_m, 0.200);
-  EXPECT_DOUBLE_EQ(s.wiping.strip_width_m, 0.025);
-  EXPECT_DOUBLE_EQ(s.wiping.coverage_threshold, 0.85);
-  EXPECT_DOUBLE_EQ(s.wiping.rim_height_m, 0.005);
-  EXPECT_DOUBLE_EQ(s.wiping.press_force_N, 3.0);
-  EXPECT_DOUBLE_EQ(s.wiping.cell_m, WipingSpec{}.cell_m);  // default
+  EXPECT_DOUBLE_EQ(s.Block<WipingSpec>().strip_length_m, 0.200);
+  EXPECT_DOUBLE_EQ(s.Block<WipingSpec>().strip_width_m, 0.025);
+  EXPECT_DOUBLE_EQ(s.Block<WipingSpec>().coverage_threshold, 0.85);
+  EXPECT_DOUBLE_EQ(s.Block<WipingSpec>().rim_height_m, 0.005);
+  EXPECT_DOUBLE_EQ(s.Block<WipingSpec>().press_force_N, 3.0);
+  EXPECT_DOUBLE_EQ(s.Block<WipingSpec>().cell_m, WipingSpec{}.cell_m);  // default
   ASSERT_EQ(s.instances.size(), 1u);
   EXPECT_TRUE(s.instances[0].tuned_on);
   // Resolved and loaded again: the same, hash included; the block is written for wiping only.
   const std::string resolved = ResolvedScenarioJson(s);
   const Scenario b = LoadScenario(Write("results/run/scenario.json", resolved), objects());
-  EXPECT_DOUBLE_EQ(b.wiping.strip_width_m, 0.025);
+  EXPECT_DOUBLE_EQ(b.Block<WipingSpec>().strip_width_m, 0.025);
   EXPECT_EQ(ScenarioHash(s), ScenarioHash(b));
   EXPECT_TRUE(json::parse(resolved).contains("wiping"));
   EXPECT_FALSE(json::parse(ResolvedScenarioJson(LoadScenario(WriteScenario(Minimal()), objects()))).contains("wiping"));

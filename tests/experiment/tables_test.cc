@@ -1,4 +1,4 @@
-#include "experiment/tables.h"
+#include "report/tables.h"
 
 #include <limits>
 

@@ -1,4 +1,4 @@
-#include "experiment/trial_record.h"
+#include "results/trial_record.h"
 
 #include <gtest/gtest.h>
 

@@ -8,8 +8,8 @@
 #include "objects/peg_hole.h"
 #include "objects/peg_params_json.h"
 #include "robot/robot_model.h"
-#include "experiment/runner.h"
-#include "experiment/scenario.h"
+#include "run/runner.h"
+#include "scenario/scenario.h"
 #include "sim/world.h"
 
 namespace kpam2 {

@@ -1,6 +1,6 @@
 // Physical facts about the whiteboard-wiping task: coverage comes from the pad's contacts in the
 // Bullet world, and what the methods achieve is what the world did.
-#include "experiment/wiping_task.h"
+#include "tasks/wiping/wiping_task.h"
 
 #include <unistd.h>
 
@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "agent/wiping_agent.h"
-#include "experiment/runner.h"
-#include "experiment/task_common.h"
+#include "run/runner.h"
+#include "tasks/common/task_common.h"
 #include "objects/eraser.h"
 #include "sim/world.h"
 

@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "experiment/runner.h"
-#include "experiment/scenario.h"
-#include "experiment/trial_record.h"
+#include "run/runner.h"
+#include "scenario/scenario.h"
+#include "results/trial_record.h"
 
 namespace kpam2::experiment {
 namespace {

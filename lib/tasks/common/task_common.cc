@@ -1,0 +1,285 @@
+#include "tasks/common/task_common.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cmath>
+#include <deque>
+
+#include "robot/kinematics.h"
+#include "perception/kinematic_tracker.h"
+#include "sim/robot_io.h"
+
+namespace kpam2::experiment {
+namespace {
+
+constexpr double kForceWindow_s = 0.010;     // force limits are judged on a 10 ms mean
+constexpr double kPayloadId_s = 0.10;        // payload identification at rest before the trial
+constexpr double kJointLimitMargin = 0.005;  // rad: touching a limit this closely is a failure
+constexpr double kContactFrameN = 0.5;       // the "contact" keyframe: first tool-side contact above this
+
+// The arm's usual seed: elbow bent, facing X_WK.
+VectorX DefaultSeed(const RobotModel& robot, const Isometry3& X_WK) {
+  VectorX seed = VectorX::Zero(robot.num_positions());
+  seed[1] = 0.5;
+  seed[3] = -1.6;
+  seed[5] = 1.0;
+  seed[0] = std::atan2(X_WK.translation().y(), X_WK.translation().x());
+  return seed;
+}
+
+// IK from the arm's usual seed or from `seed_q`.
+IkResult SolveStart(const RobotModel& robot, const Isometry3& X_GK, const Isometry3& X_WK, const VectorX* seed_q) {
+  const VectorX seed = seed_q ? *seed_q : DefaultSeed(robot, X_WK);
+  return SolveInverseKinematics(robot, Isometry3::Identity(), robot.LinkIndex(ArmFrames{}.tool_link), X_GK, X_WK, seed,
+                                400);
+}
+
+}  // namespace
+
+sim::BodySpec TableBody() {
+  sim::BodySpec table;
+  table.name = "table";
+  Geometry top;
+  top.size = Vector3(1.4, 1.6, kTableThickness);
+  top.X_LG.translation() = Vector3(0.4, 0, -kTableThickness / 2);
+  top.rgba = Eigen::Vector4d(0.66, 0.53, 0.40, 1);  // light oak
+  table.collision = {top};
+  table.friction = 0.5;
+  return table;
+}
+
+sim::BodySpec FromInstance(const objects::ObjectInstance& o, const Isometry3& X_WO) {
+  sim::BodySpec b;
+  b.name = o.name;
+  b.collision = o.collision;
+  for (auto& g : b.collision) g.rgba = o.rgba;
+  if (!o.render_mesh_path.empty()) {
+    Geometry vis;
+    vis.shape = Geometry::Shape::kMesh;
+    vis.mesh_path = o.render_mesh_path;
+    vis.rgba = o.rgba;
+    b.visual = {vis};
+  }
+  b.inertia = o.inertia;
+  b.X_WO = X_WO;
+  b.friction = 0.3;
+  return b;
+}
+
+RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vector6& F_rest_S, const Isometry3& X_GK_est,
+                           double g) {
+  const int sensor = robot.ChildLinkOfJoint(ArmFrames{}.sensor_joint);
+  const int tool = robot.LinkIndex(ArmFrames{}.tool_link);
+  const auto X_WL = CalcLinkPoses(robot, Isometry3::Identity(), q);
+  const Isometry3 X_SW = X_WL[sensor].inverse();
+  // The gripper side of the model: mass and first moment in S.
+  double m_grip = 0;
+  Vector3 moment_grip = Vector3::Zero();
+  for (size_t i = 0; i < robot.links().size(); ++i) {
+    if (!robot.IsInSubtree(static_cast<int>(i), sensor)) continue;
+    const Link& l = robot.links()[i];
+    m_grip += l.inertia.mass;
+    moment_grip += l.inertia.mass * (X_SW * (X_WL[i] * l.inertia.p_LCm));
+  }
+  const Vector3 f = Linear(F_rest_S), tau = Angular(F_rest_S);
+  const double m_total = f.norm() / g;
+  const double m_payload = std::max(0.0, m_total - m_grip);
+  SpatialInertia payload;
+  payload.mass = m_payload;
+  payload.I_Cm_L = Matrix3::Identity() * 1e-5;
+  if (m_payload > 1e-3 && f.norm() > 1e-6) {
+    const Vector3 r_total_perp = f.cross(tau) / f.squaredNorm();  // COM of everything below S, ⊥ f
+    const Vector3 u = f.normalized();
+    const Vector3 grip_com = moment_grip / m_grip;
+    const Vector3 r_payload_perp = (m_total * r_total_perp - m_grip * (grip_com - u * u.dot(grip_com))) / m_payload;
+    const Isometry3 X_SG = X_SW * X_WL[tool];
+    const Vector3 p_S_mid = X_SG * (0.5 * X_GK_est.translation());
+    const Vector3 p_S = r_payload_perp + u * u.dot(p_S_mid);
+    payload.p_LCm = X_SG.inverse() * p_S;  // in G
+  }
+  return robot.WithAttachedBody(ArmFrames{}.tool_link, "payload_estimate", Isometry3::Identity(), payload, {}, {});
+}
+
+
+std::string JointAtLimit(const RobotModel& robot, const VectorX& q, const std::vector<int>& arm) {
+  const VectorX lo = robot.PositionLower(), hi = robot.PositionUpper();
+  int worst = -1;
+  double margin = 1e9;
+  for (int i : arm) {
+    const double m = std::min(q[i] - lo[i], hi[i] - q[i]);
+    if (m < margin) margin = m, worst = i;
+  }
+  if (worst < 0) return "";
+  std::string name = "joint " + std::to_string(worst);
+  for (const Link& l : robot.links())
+    if (l.q_index == worst) name = l.joint_name;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s at %.4f rad (limits %.4f, %.4f)", name.c_str(), q[worst], lo[worst], hi[worst]);
+  return buf;
+}
+
+VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m, const Isometry3& X_WK_start) {
+  VectorX seed = q_seed;
+  if (q_seed.size() != robot.num_positions()) seed = DefaultSeed(robot, X_WK_start);
+  for (const std::string& finger : ArmFrames{}.finger_joints)
+    for (const Link& l : robot.links())
+      if (l.joint_name == finger && l.q_index >= 0) seed[l.q_index] = finger_opening_m;
+  return seed;
+}
+
+TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Isometry3& X_GK_detected,
+                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link,
+                           const VectorX& seed) {
+  TrialStart start;
+  start.X_GK = X_GK_detected;
+  IkResult ik = SolveStart(robot, X_GK_detected, X_WK_start, seed.size() ? &seed : nullptr);
+  if (!ik.converged) {
+    start.failure = Failure::kJointLimit;
+    start.detail = "no start configuration within the joint limits";
+    return start;
+  }
+  world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
+  start.q = ik.q;
+  if (!estimate_grasped) return start;
+  // The method looks at the held object from here and acts on its own estimate: the start is
+  // solved again so that the estimated keypoint is where the detection was to be.
+  const Isometry3 X_WG = CalcLinkPoses(robot, Isometry3::Identity(), ik.q)[robot.LinkIndex(ArmFrames{}.tool_link)];
+  start.estimate = estimate_grasped(world, object_link, X_WG, X_GK_detected);
+  if (!start.estimate->ok) {
+    start.failure = Failure::kRegistrationFailed;
+    start.detail = start.estimate->detail;
+    return start;
+  }
+  start.X_GK = start.estimate->X_GK;
+  ik = SolveStart(robot, start.X_GK, X_WK_start, &ik.q);
+  if (!ik.converged) {
+    start.failure = Failure::kJointLimit;
+    start.detail = "no start configuration within the joint limits for the estimate";
+    return start;
+  }
+  world.SetRobotState(ik.q, VectorX::Zero(robot.num_positions()));
+  start.q = ik.q;
+  return start;
+}
+
+ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot, const LoopSettings& c,
+                                     const TrialStart& start, const std::string& grasped_keypoint,
+                                     const OrientedKeypoint& fixture, Agent& agent, const AfterStep& after_step,
+                                     const FrameHook& hook) {
+  using Clock = std::chrono::steady_clock;
+  ControlLoopResult out;
+  const double dt = world.params().time_step_s;
+  std::mt19937_64 sensor_rng(c.sensor_seed);
+  FtSensorState sensor_state;
+  // Payload identification at rest.
+  world.SetJointModes(std::vector<JointMode>(robot.num_positions(), JointMode::kPosition));
+  world.SetJointCommand(start.q);
+  Vector6 F_sum = Vector6::Zero();
+  int f_count = 0;
+  try {
+    for (double t = 0; t < kPayloadId_s; t += dt) {
+      world.Step();
+      F_sum += MeasureWrench(c.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      ++f_count;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.identified = false;
+    out.failure = Failure::kSimDiverged;
+    out.detail = e.what();
+    return out;
+  }
+  const RobotModel controller_model =
+      IdentifyPayload(robot, start.q, F_sum / f_count, start.X_GK, -world.params().gravity_W.z());
+
+  const int tool = world.robot().LinkIndex(ArmFrames{}.tool_link);
+  const KinematicKeypointTracker perception(tool, world.sensor_link(), grasped_keypoint, start.X_GK, {fixture});
+  const TorqueController controller(c.controller);
+  const AttachedFrame K{tool, start.X_GK};
+  const Isometry3 X_NW = fixture.X_WK.inverse();
+  const VectorX q_lo = robot.PositionLower(), q_hi = robot.PositionUpper();
+  const std::vector<int> arm = robot.ChainPositions(world.robot().LinkIndex(ArmFrames{}.tool_link));
+  std::deque<double> window;
+  double window_sum = 0;
+  const size_t window_n = std::max<size_t>(1, static_cast<size_t>(std::lround(kForceWindow_s / dt)));
+  double done_at = -1;
+  const double t_start = world.time_s();
+  bool contact_seen = false;
+  double next_frame_s = 0;
+  try {
+    while (world.time_s() - t_start < c.time_limit_s) {
+      SensorReadings r;
+      r.time_s = world.time_s() - t_start;
+      r.robot = sim::MeasureRobotState(world);
+      r.F_S_S = MeasureWrench(c.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      const PerceivedKeypoints p = perception.Calc(robot, r);
+      AgentInput in;
+      in.time_s = r.time_s;
+      in.dt_s = dt;
+      for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
+      in.F_K_K = p.F_K_K;
+      const AgentOutput a = agent.Step(in);
+      out.last_phase = a.phase;
+      const KeypointCommand cmd_W = ToWorld(fixture.X_WK, a.command_N);
+      RobotState rc = r.robot;
+      rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
+      sim::ApplyJointCommand(world, controller.Calc(controller_model, rc, K, cmd_W, dt), start.q);
+      const auto step_start = Clock::now();
+      world.Step();
+      out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
+      ++out.steps;
+      if (c.on_step) c.on_step(world, StepRecord{r.time_s, &in, &a, r.F_S_S});
+
+      // What the physics did this step.
+      // The net contact force on the tool side (held object and gripper), as the wrist sensor sees it.
+      const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
+      window.push_back(contact_N);
+      window_sum += contact_N;
+      if (window.size() > window_n) {
+        window_sum -= window.front();
+        window.pop_front();
+      }
+      out.peak_force_N = std::max(out.peak_force_N, window_sum / window.size());
+      if (hook) {
+        if (!contact_seen && contact_N > kContactFrameN) {
+          contact_seen = true;
+          hook(world, "contact");
+        }
+        if (c.frame_period_s > 0 && world.time_s() - t_start >= next_frame_s) {
+          next_frame_s += c.frame_period_s;
+          hook(world, "frame");
+        }
+      }
+      out.peak_penetration_m = std::max(out.peak_penetration_m, world.last_max_penetration_m());
+      if (out.peak_force_N > c.force_limit_N) {
+        out.failure = Failure::kForceLimit;
+        break;
+      }
+      if (after_step) {
+        const Failure task_failure = after_step(world);
+        if (task_failure != Failure::kNone) {
+          out.failure = task_failure;
+          break;
+        }
+      }
+      const VectorX q = world.q();
+      bool at_limit = false;
+      for (int i : arm) at_limit |= q[i] < q_lo[i] + kJointLimitMargin || q[i] > q_hi[i] - kJointLimitMargin;
+      if (at_limit) {
+        out.failure = Failure::kJointLimit;
+        out.detail = JointAtLimit(robot, q, arm);
+        break;
+      }
+      if (a.done && done_at < 0) done_at = world.time_s();
+      if (done_at >= 0 && world.time_s() - done_at > c.hold_after_done_s) break;
+    }
+  } catch (const sim::SimulationDiverged& e) {
+    out.failure = Failure::kSimDiverged;
+    out.detail = std::string(sim::ToString(e.reason())) + ": " + e.what();
+  }
+  out.done = done_at >= 0;
+  out.sim_time_s = world.time_s() - t_start;
+  return out;
+}
+
+}  // namespace kpam2::experiment

@@ -1,0 +1,127 @@
+// Pieces shared by the tasks' trial lifecycles (tasks/*/: the start, the payload identification
+// and the closed loop run here for every task): the table, object instances as simulation
+// bodies, and payload identification from the wrist sensor. Internal to kpam2_tasks.
+#pragma once
+
+#include <optional>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "agent/agent.h"
+#include "control/torque_controller.h"
+#include "tasks/common/trial_setup.h"
+#include "objects/object_instance.h"
+#include "robot/robot_model.h"
+#include "sensing/ft_sensor.h"
+#include "sim/world.h"
+
+namespace kpam2::experiment {
+
+constexpr double kTableThickness = 0.04;  // the table's top at z = 0 in W (m)
+
+// The table: a static slab whose top is W's z = 0 plane, named "table".
+sim::BodySpec TableBody();
+
+// An object instance as a body at X_WO (its collision boxes coloured like its render mesh).
+sim::BodySpec FromInstance(const objects::ObjectInstance& o, const Isometry3& X_WO);
+
+// The robot model plus a payload identified from the wrist reading at rest F_rest_S ([τ; f] the
+// tool side exerts on the sensor, in S): mass from |f|, centre of mass across the gravity direction
+// from τ = r × f; along the tool axis (unobservable from one pose) it is placed halfway to the
+// perceived keypoint X_GK_est. g: gravity's magnitude (m/s²).
+RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vector6& F_rest_S, const Isometry3& X_GK_est,
+                           double g);
+
+// Which of the `arm` joints is nearest its limit at q, for a failure's detail: "iiwa_joint_6 at
+// 2.0920 rad (limits -2.0944, 2.0944)".
+std::string JointAtLimit(const RobotModel& robot, const VectorX& q, const std::vector<int>& arm);
+
+// ---- The trial lifecycle's steps, shared by the tasks ----
+
+// The start of a trial: the arm (`robot`, without the held object) at the configuration that puts
+// K (X_GK_detected in G) at X_WK_start; with `estimate_grasped`, the method then looks at the held
+// object (robot link `object_link` of the world) and the start is solved again for its estimate.
+// On failure `failure` is kJointLimit (no configuration) or kRegistrationFailed, with a detail.
+struct TrialStart {
+  Failure failure = Failure::kNone;
+  std::string detail;
+  VectorX q;                                // the start configuration, set in the world
+  Isometry3 X_GK = Isometry3::Identity();   // the keypoint the method acts on, in G
+  std::optional<GraspedEstimate> estimate;  // when there was an estimator
+};
+// `seed`: where the IK starts (StartSeed); empty: a default arm pose towards the start.
+TrialStart PlaceArmAtStart(sim::World& world, const RobotModel& robot, const Isometry3& X_GK_detected,
+                           const Isometry3& X_WK_start, const GraspedEstimator& estimate_grasped, int object_link,
+                           const VectorX& seed = VectorX());
+
+// The IK seed of a start: `q_seed` (the pick's end) when set, else the arm's usual seed towards
+// X_WK_start (elbow bent); the fingers at `finger_opening_m` either way.
+VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_opening_m, const Isometry3& X_WK_start);
+
+// The rest of a trial's loop, as the tasks share it: payload identification at rest (the arm held
+// at the start for 0.1 s, the mean wrist reading, IdentifyPayload with the perceived X_GK — the
+// controller's model never sees the true object), then the closed loop at the world's time step
+// (paper Fig. 5): wrist sensor → kinematic keypoint tracking (the grasped keypoint and the
+// fixture's, whose perceived pose is the nominal frame N) → re-expressed in N → Agent::Step →
+// back to W → torque controller (eq. 2) → World::Step; then what the physics did: the contact
+// force on the tool side (10 ms mean) against the force limit, the task's own check `after_step`
+// (returns a failure to stop the trial, kNone to go on), the joint limits, the keyframes
+// ("contact", "frame"). Ends at the time limit, on a failure, or hold_after_done_s after the agent
+// said done.
+struct LoopSettings {
+  double time_limit_s = 20;
+  double force_limit_N = 40;
+  double hold_after_done_s = 0.3;
+  TorqueControllerParams controller;
+  FtSensorParams sensor;
+  std::uint64_t sensor_seed = 0;
+  double frame_period_s = 0;  // > 0: "frame" keyframes this often
+  std::function<void(const sim::World& world, const StepRecord& step)> on_step;
+};
+// The settings from a task's trial setup.
+inline LoopSettings LoopSettingsOf(const TrialCommon& s, double hold_after_done_s) {
+  LoopSettings l;
+  l.time_limit_s = s.time_limit_s;
+  l.force_limit_N = s.force_limit_N;
+  l.hold_after_done_s = hold_after_done_s;
+  l.controller = s.controller;
+  l.sensor = s.sensor;
+  l.sensor_seed = s.sensor_seed;
+  l.frame_period_s = s.frame_period_s;
+  l.on_step = s.on_step;
+  return l;
+}
+struct ControlLoopResult {
+  bool identified = true;            // false: the simulation diverged while identifying the payload
+  Failure failure = Failure::kNone;  // kForceLimit, kJointLimit, kSimDiverged or the task's own
+  std::string detail;
+  std::string last_phase;
+  bool done = false;                 // the agent said done
+  double peak_force_N = 0;
+  double peak_penetration_m = 0;
+  double sim_time_s = 0;
+  double physics_wall_s = 0;
+  long steps = 0;
+};
+using AfterStep = std::function<Failure(const sim::World& world)>;
+// `robot`: the arm without the held object (the controller's); `start` from PlaceArmAtStart;
+// `grasped_keypoint` the held keypoint's name; `fixture` the perceived fixture keypoint in W.
+ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot, const LoopSettings& settings,
+                                     const TrialStart& start, const std::string& grasped_keypoint,
+                                     const OrientedKeypoint& fixture, Agent& agent, const AfterStep& after_step,
+                                     const FrameHook& hook);
+
+// The loop's outcome into a task's outcome.
+inline void TakeLoopResult(const ControlLoopResult& run, TrialOutcome* out) {
+  out->failure = run.failure;
+  out->detail = run.detail;
+  out->last_phase = run.last_phase;
+  out->peak_force_N = run.peak_force_N;
+  out->peak_penetration_m = run.peak_penetration_m;
+  out->physics_wall_s = run.physics_wall_s;
+  out->steps = run.steps;
+  out->sim_time_s = run.sim_time_s;
+}
+
+}  // namespace kpam2::experiment

@@ -1,0 +1,21 @@
+// The insertion tasks (paper Table I rows 2 and 4): a peg into its printed hole ("peg_hole",
+// objects/pegs/) and a USB drive into its port ("usb_port", objects/usb/): the same trial
+// (insertion_task.h), scored by the peg's depth in the hole. Registered in tasks/registry.cc.
+#pragma once
+
+#include <memory>
+
+#include "tasks/task.h"
+
+namespace kpam2::experiment {
+
+std::unique_ptr<const Task> MakePegHoleTask();
+std::unique_ptr<const Task> MakeUsbPortTask();
+
+// The fixture's body frame (its keypoint's frame) in W for a placement: turned by its yaw about
+// W's z, its top at the fixture's `top_z_m` parameter (or the hole block's depth + base) above
+// the table. Shared with the LEGO task, whose baseplate is placed the same way.
+Isometry3 PlacedFixturePose(const Scenario& s, const InstanceObjects& inst, const std::string& fixture_keypoint,
+                            const TrialDraws& d);
+
+}  // namespace kpam2::experiment

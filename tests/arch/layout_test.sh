@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The layout's rules (lib/README.md), checked on the source tree:
+#  1. a task id (from `kpam2 tasks`, the registry) appears as a string literal in lib/ or cli/ only
+#     in one task folder (lib/tasks/<folder>/) and the registry (lib/tasks/registry.*);
+#  2. no lib/perception/ file includes a simulator header (sim/, viz/) or Bullet;
+#  3. Bullet is included only in lib/sim/ (and its tests in tests/sim/);
+#  4. no file in lib/ or cli/ is over 600 lines.
+# Usage: layout_test.sh KPAM2_BINARY SOURCE_DIR
+set -uo pipefail
+kpam2="$1"
+src="$2"
+fail=0
+bad() { echo "layout_test: $*"; fail=1; }
+
+ids=$("$kpam2" tasks | tail -n +2 | awk '{print $1}')
+[ -n "$ids" ] || bad "kpam2 tasks listed no task"
+for id in $ids; do
+  files=$(grep -rlF "\"$id\"" "$src/lib" "$src/cli" --include='*.h' --include='*.cc' | sed "s#^$src/##" | sort)
+  folders=""
+  for f in $files; do
+    case "$f" in
+      lib/tasks/registry.h|lib/tasks/registry.cc) ;;
+      lib/tasks/*/*) folders="$folders $(echo "$f" | cut -d/ -f3)" ;;
+      *) bad "task id \"$id\" in $f, outside its task folder and the registry: $(grep -nF "\"$id\"" "$src/$f" | head -n 3 | tr '\n' ' ')" ;;
+    esac
+  done
+  n=$(echo $folders | tr ' ' '\n' | sort -u | grep -c . || true)
+  [ "$n" -le 1 ] || bad "task id \"$id\" in more than one task folder:$(echo $folders | tr ' ' '\n' | sort -u | tr '\n' ' ')"
+done
+
+bullet='#include *[<"](bt[A-Z][A-Za-z]*\.h|Bullet[A-Za-z]*/|LinearMath/|btBulletDynamicsCommon\.h|btBulletCollisionCommon\.h)'
+hits=$(grep -rnE '#include *"(sim|viz)/' "$src/lib/perception" || true)
+[ -z "$hits" ] || bad "lib/perception includes a simulator header: $hits"
+hits=$(grep -rnE "$bullet" "$src/lib/perception" || true)
+[ -z "$hits" ] || bad "lib/perception includes Bullet: $hits"
+hits=$(grep -rnE "$bullet" "$src/lib" "$src/cli" "$src/bench" "$src/tests" "$src/fuzz" | grep -v "^$src/lib/sim/\|^$src/tests/sim/" || true)
+[ -z "$hits" ] || bad "Bullet included outside lib/sim/: $hits"
+
+while read -r n f; do
+  [ "$f" = total ] && continue
+  [ "$n" -le 600 ] || bad "$f has $n lines (at most 600 in lib/ and cli/)"
+done < <(find "$src/lib" "$src/cli" -name '*.h' -o -name '*.cc' | xargs wc -l | sed "s#$src/##")
+
+[ $fail = 0 ] && echo "layout_test: passed ($(echo $ids | wc -w) tasks)"
+exit $fail
