@@ -5,6 +5,7 @@
 find_package(Threads REQUIRED)
 add_library(kpam2_render STATIC
   mesh.cc
+  photo.cc
   png_writer.cc
   renderer.cc
 )

@@ -2,7 +2,9 @@
 
 #include <pthread.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <new>
 #include <stdexcept>
 #include <utility>
@@ -54,6 +56,79 @@ void WritePng(const cv::Mat& image, const std::string& path) {
   CheckPngImage(image, path);
   std::ofstream file = OpenPng(path);
   EncodeInto(image, path, file);
+}
+
+// ------------------------------------------------------------------------------------------------
+// Depth and segmentation images to write (declared in renderer.h, as WritePng is)
+
+cv::Mat DepthToMillimetres16(const cv::Mat& depth_m) {
+  if (depth_m.type() != CV_32FC1) {
+    throw std::invalid_argument("DepthToMillimetres16: depth image must be CV_32FC1");
+  }
+  cv::Mat mm(depth_m.rows, depth_m.cols, CV_16UC1);
+  for (int r = 0; r < depth_m.rows; ++r) {
+    const float* src = depth_m.ptr<float>(r);
+    uint16_t* dst = mm.ptr<uint16_t>(r);
+    for (int c = 0; c < depth_m.cols; ++c) {
+      const float millimetres = src[c] * 1000.0f;
+      // Written so that NaN fails the test and becomes 0.
+      dst[c] = (millimetres > 0.0f && millimetres <= 65535.0f)
+                   ? static_cast<uint16_t>(std::lround(millimetres))
+                   : uint16_t{0};
+    }
+  }
+  return mm;
+}
+
+void WriteDepthPng(const cv::Mat& depth_m, const std::string& path) {
+  WritePng(DepthToMillimetres16(depth_m), path);
+}
+
+cv::Mat ColorizeSegmentation(const cv::Mat& segmentation) {
+  if (segmentation.type() != CV_32SC1) {
+    throw std::invalid_argument("ColorizeSegmentation: segmentation image must be CV_32SC1");
+  }
+  // Hue steps by the golden ratio so that consecutive ids differ strongly; value alternates.
+  auto colour_of = [](int id) {
+    const double hue = std::fmod(id * 0.6180339887498949, 1.0) * 6.0;  // sector in [0, 6)
+    const double s = 0.85;
+    const double v = (id % 2 == 0) ? 0.95 : 0.75;
+    const int sector = static_cast<int>(hue);
+    const double frac = hue - sector;
+    const double p = v * (1 - s), q = v * (1 - s * frac), t = v * (1 - s * (1 - frac));
+    double r = v, g = t, b = p;
+    switch (sector) {
+      case 0: r = v; g = t; b = p; break;
+      case 1: r = q; g = v; b = p; break;
+      case 2: r = p; g = v; b = t; break;
+      case 3: r = p; g = q; b = v; break;
+      case 4: r = t; g = p; b = v; break;
+      default: r = v; g = p; b = q; break;
+    }
+    return cv::Vec3b(static_cast<uchar>(std::lround(b * 255)),
+                     static_cast<uchar>(std::lround(g * 255)),
+                     static_cast<uchar>(std::lround(r * 255)));
+  };
+  cv::Mat bgr(segmentation.rows, segmentation.cols, CV_8UC3);
+  int last_id = -1;
+  cv::Vec3b last_colour(0, 0, 0);
+  for (int r = 0; r < segmentation.rows; ++r) {
+    const int32_t* src = segmentation.ptr<int32_t>(r);
+    cv::Vec3b* dst = bgr.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < segmentation.cols; ++c) {
+      const int id = src[c];
+      if (id < 0) {
+        dst[c] = cv::Vec3b(0, 0, 0);
+        continue;
+      }
+      if (id != last_id) {
+        last_id = id;
+        last_colour = colour_of(id);
+      }
+      dst[c] = last_colour;
+    }
+  }
+  return bgr;
 }
 
 // ------------------------------------------------------------------------------------------------
