@@ -25,6 +25,7 @@
 #include "perception/pose_estimator.h"
 #include "render/png_writer.h"
 #include "render/renderer.h"
+#include "render/thread_context.h"
 #include "viz/world_scene.h"
 
 namespace kpam2::experiment {
@@ -64,9 +65,7 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
   state->fps = fps;
   return [state](const sim::World& world, const char* which) {
     constexpr int kWidth = 640, kHeight = 480;
-    // One context per thread, kept across trials (creating one costs more than a frame).
-    thread_local std::unique_ptr<render::OsmesaContext> context;
-    if (!context) context = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
+    render::OsmesaContext& context = render::ThreadContext(kWidth, kHeight);
     if (!state->scene) state->scene = std::make_unique<viz::WorldScene>(world);
     const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, state->view.fov_y_deg * M_PI / 180);
     // A photographer's view of the task (see DefaultTaskView).
@@ -75,7 +74,7 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
     render::PhotoStyle style;
     style.shadow_z_W = state->scene->table_top_z_W();
     style.edge_smoothing = false;  // keyframes within their 10 % budget (bench/render_overhead.sh); the gallery smooths
-    const cv::Mat rgb = render::RenderPhoto(*context, state->scene->Calc(world), X_WC, intr, style);
+    const cv::Mat rgb = render::RenderPhoto(context, state->scene->Calc(world), X_WC, intr, style);
     if (std::string(which) == "frame") {
       if (!state->video.isOpened()) {
         const std::string path = state->dir + "/" + state->stem + ".mp4";

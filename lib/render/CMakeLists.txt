@@ -7,6 +7,7 @@ add_library(kpam2_render STATIC
   mesh.cc
   png_writer.cc
   renderer.cc
+  thread_context.cc
 )
 target_include_directories(kpam2_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(kpam2_render

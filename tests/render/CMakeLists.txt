@@ -1,4 +1,4 @@
-add_executable(render_test renderer_test.cc photo_test.cc png_writer_test.cc)
+add_executable(render_test renderer_test.cc photo_test.cc png_writer_test.cc thread_context_test.cc)
 target_link_libraries(render_test PRIVATE kpam2_render GTest::gtest_main)
 # One ctest entry for the whole binary: each process pays ~0.2 s of start-up (loading OSMesa's
 # LLVM and OpenCV's codecs), which per-test discovery would multiply by the number of tests.
