@@ -34,8 +34,9 @@ target_link_libraries(kpam2_sim PUBLIC kpam2_core PRIVATE PkgConfig::BULLET)
 
 add_subdirectory(render)
 
-# Glue between the simulator and the renderer.
-add_library(kpam2_viz STATIC viz/world_scene.cc)
+# Glue between the simulator and the renderer: the world as a render scene, and the simulated depth
+# cameras' views (perception/depth_view.h, a header-only struct) that perception is handed.
+add_library(kpam2_viz STATIC viz/world_scene.cc viz/depth_views.cc)
 target_include_directories(kpam2_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_viz PUBLIC kpam2_sim kpam2_render)
 add_subdirectory(objects)
@@ -72,10 +73,12 @@ add_library(kpam2_planning STATIC planning/kpam_target.cc planning/grasp_planner
 target_include_directories(kpam2_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_planning PUBLIC Eigen3::Eigen)
 
-# The 6-DOF-pose baseline's perception: the depth camera's noise model and point clouds, and the
-# template registered to them (renders the World, so it sits on kpam2_viz).
+# The 6-DOF-pose baseline's and the pick's perception: the depth camera's noise model and point
+# clouds from depth views, and the template registered to them. Takes views, not the world: no
+# simulator here (kpam2_experiment renders the views through kpam2_viz). kpam2_render for the
+# image and intrinsics types of the views and for the template's mesh (render::LoadMesh).
 add_library(kpam2_pose STATIC perception/depth_camera.cc perception/pose_estimator.cc perception/wrist_camera.cc
   perception/keypoint_detector.cc)
 target_include_directories(kpam2_pose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_pose PUBLIC kpam2_viz kpam2_objects kpam2_registration)
+target_link_libraries(kpam2_pose PUBLIC kpam2_render kpam2_objects kpam2_registration)
 

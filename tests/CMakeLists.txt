@@ -53,9 +53,18 @@ target_include_directories(registration_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(registration_test PRIVATE kpam2_registration GTest::gtest_main)
 gtest_discover_tests(registration_test DISCOVERY_TIMEOUT 60)
 
-add_executable(pose_test perception/depth_camera_test.cc)
+# Perception from depth views (noise model, clouds, the pose baseline): no simulator; the views of
+# the pose test are rendered through kpam2_render alone.
+add_executable(pose_test perception/depth_camera_test.cc perception/wrist_camera_test.cc perception/pose_estimator_test.cc)
 target_link_libraries(pose_test PRIVATE kpam2_pose GTest::gtest_main)
 gtest_discover_tests(pose_test DISCOVERY_TIMEOUT 60)
+
+add_test(NAME perception_includes_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/perception/includes_test.sh ${CMAKE_SOURCE_DIR})
+
+# The simulated depth cameras: the world rendered into perception's views (lib/viz).
+add_executable(viz_test viz/depth_views_test.cc)
+target_link_libraries(viz_test PRIVATE kpam2_viz GTest::gtest_main)
+gtest_discover_tests(viz_test DISCOVERY_TIMEOUT 60)
 
 # kPAM pick planning (keypoint target, grasp planner): Eigen only.
 add_executable(planning_test planning/planning_test.cc)

@@ -12,6 +12,8 @@
 #include "planning/kpam_target.h"
 #include "render/renderer.h"
 #include "robot/kinematics.h"
+#include "viz/depth_views.h"
+#include "viz/world_scene.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -154,6 +156,7 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
     // each (collision-free) view configuration for the picture and back home; nothing touches.
     std::vector<Vector3> cloud;
     int views_taken = 0;
+    const auto intrinsics = render::CameraIntrinsics::FromVerticalFov(s.camera.width, s.camera.height, s.camera.fov_y_rad);
     for (const CameraView& v : s.views) {
       const Vector3 dir(std::cos(v.elevation_rad) * std::cos(v.azimuth_rad),
                         std::cos(v.elevation_rad) * std::sin(v.azimuth_rad), std::sin(v.elevation_rad));
@@ -161,7 +164,8 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
       const IkResult r = ik(X_WC_want * s.camera.X_GC.inverse(), home.q, robot);
       if (!r.converged || !w.RobotCollisions(r.q, 0.0).empty()) continue;
       w.SetRobotState(r.q, VectorX::Zero(n));
-      const std::vector<Vector3> seen = CaptureBodyCloud(w, object, {fk_tool(r.q) * s.camera.X_GC}, s.camera, rng);
+      const std::vector<DepthView> view = viz::RenderDepthViews(w, {fk_tool(r.q) * s.camera.X_GC}, intrinsics);
+      const std::vector<Vector3> seen = SegmentCloud(view, viz::BodySegmentId(object), s.camera.noise, rng);
       cloud.insert(cloud.end(), seen.begin(), seen.end());
       ++views_taken;
     }

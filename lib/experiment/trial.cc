@@ -26,6 +26,7 @@
 #include "render/png_writer.h"
 #include "render/renderer.h"
 #include "render/thread_context.h"
+#include "viz/depth_views.h"
 #include "viz/world_scene.h"
 
 namespace kpam2::experiment {
@@ -167,13 +168,17 @@ TrialRecord DrawnRecord(const Scenario& s, const InstancePair& inst, const std::
 
 namespace {
 
-// The pose baseline's look at the grasped object, as a GraspedEstimator: its camera noise from the
+// The pose baseline's look at the grasped object, as a GraspedEstimator: the world rendered from
+// the estimator's camera poses, the object held as robot link `link`; its camera noise from the
 // trial's own stream.
 GraspedEstimator EstimatorOf(const PoseKeypointEstimator* estimator, const TrialDraws& d) {
   const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
   return [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
                                   const Isometry3& X_GK_detected) {
-    const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
+    const std::vector<DepthView> views =
+        viz::RenderDepthViews(world, estimator->CameraPoses(X_WG, X_GK_detected), estimator->Intrinsics());
+    const GraspedPoseEstimate p =
+        estimator->Estimate(views, viz::RobotLinkSegmentId(link), X_WG, X_GK_detected, camera_seed);
     GraspedEstimate e;
     e.ok = p.ok;
     e.detail = p.detail;

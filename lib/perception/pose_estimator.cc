@@ -1,25 +1,13 @@
 #include "perception/pose_estimator.h"
 
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
+#include "perception/depth_camera.h"
 #include "render/mesh.h"
-#include "render/renderer.h"
-#include "viz/world_scene.h"
 
 namespace kpam2 {
-namespace {
-
-constexpr int kRobotLinkSegmentationBase = 1000;  // viz::WorldScene: robot links 1000 + link index
-
-// One OSMesa context per rendering thread (a context is current on one thread at a time).
-render::OsmesaContext& ThreadContext(int width, int height) {
-  thread_local std::unique_ptr<render::OsmesaContext> context;
-  if (!context) context = std::make_unique<render::OsmesaContext>(width, height);
-  return *context;
-}
-
-}  // namespace
 
 PoseKeypointEstimator::PoseKeypointEstimator(const objects::ObjectInstance& t, const std::string& keypoint,
                                              PoseEstimatorParams params)
@@ -42,25 +30,32 @@ PoseKeypointEstimator::PoseKeypointEstimator(const objects::ObjectInstance& t, c
 
 PoseKeypointEstimator::~PoseKeypointEstimator() = default;
 
-GraspedPoseEstimate PoseKeypointEstimator::Estimate(const sim::World& world, int object_link, const Isometry3& X_WG,
-                                                    const Isometry3& X_GK_detected, std::uint64_t seed) const {
-  GraspedPoseEstimate e;
-  const auto intrinsics = render::CameraIntrinsics::FromVerticalFov(p_.width, p_.height, p_.fov_y_rad);
-  const viz::WorldScene scene(world);
-  const render::Scene frame = scene.Calc(world);
+std::vector<Isometry3> PoseKeypointEstimator::CameraPoses(const Isometry3& X_WG, const Isometry3& X_GK_detected) const {
   const Vector3 p_WTarget = 0.5 * (X_WG.translation() + (X_WG * X_GK_detected).translation());
-  const Isometry3 X_GW = X_WG.inverse();
-  std::mt19937_64 rng(seed);
-  std::vector<Vector3> cloud_G;
+  std::vector<Isometry3> X_WC;
   for (const CameraView& view : p_.views) {
     const Vector3 dir(std::cos(view.elevation_rad) * std::cos(view.azimuth_rad),
                       std::cos(view.elevation_rad) * std::sin(view.azimuth_rad), std::sin(view.elevation_rad));
-    const Isometry3 X_WC = render::LookAt(p_WTarget + p_.distance_m * dir, p_WTarget, Vector3::UnitZ());
-    const render::RenderOutput out =
-        render::Render(ThreadContext(p_.width, p_.height), frame, X_WC, intrinsics, {false, true, true});
-    const cv::Mat depth = AddDepthNoise(out.depth, intrinsics, p_.noise, rng);
-    const Isometry3 X_GC = X_GW * X_WC;
-    for (const Vector3& p_C : UnprojectSegment(depth, out.segmentation, kRobotLinkSegmentationBase + object_link, intrinsics)) {
+    X_WC.push_back(render::LookAt(p_WTarget + p_.distance_m * dir, p_WTarget, Vector3::UnitZ()));
+  }
+  return X_WC;
+}
+
+render::CameraIntrinsics PoseKeypointEstimator::Intrinsics() const {
+  return render::CameraIntrinsics::FromVerticalFov(p_.width, p_.height, p_.fov_y_rad);
+}
+
+GraspedPoseEstimate PoseKeypointEstimator::Estimate(const std::vector<DepthView>& views, int segment_id,
+                                                    const Isometry3& X_WG, const Isometry3& X_GK_detected,
+                                                    std::uint64_t seed) const {
+  GraspedPoseEstimate e;
+  const Isometry3 X_GW = X_WG.inverse();
+  std::mt19937_64 rng(seed);
+  std::vector<Vector3> cloud_G;
+  for (const DepthView& view : views) {
+    const cv::Mat depth = AddDepthNoise(view.depth, view.intrinsics, p_.noise, rng);
+    const Isometry3 X_GC = X_GW * view.X_WC;
+    for (const Vector3& p_C : UnprojectSegment(depth, view.segmentation, segment_id, view.intrinsics)) {
       cloud_G.push_back(X_GC * p_C);
     }
   }

@@ -6,6 +6,9 @@
 // by the estimated pose, is what the policy then uses: shape differences between the instance and
 // the template become keypoint error, which is the point of the comparison.
 //
+// The estimator takes observations, not the world: CameraPoses says where its cameras go, the
+// caller renders those views (lib/viz, RenderDepthViews) and hands them to Estimate.
+//
 // Frames: G gripper (tool) frame, K peg_end, T the template's object frame, C camera, W world.
 #pragma once
 
@@ -15,12 +18,12 @@
 #include <vector>
 
 #include "objects/object_instance.h"
-#include "perception/depth_camera.h"
+#include "perception/camera_params.h"
+#include "perception/depth_view.h"
 #include "perception/registration.h"
-#include "sim/world.h"
+#include "render/renderer.h"
 
 namespace kpam2 {
-
 
 struct PoseEstimatorParams {
   int width = 640, height = 480;         // image size (px)
@@ -65,11 +68,20 @@ class PoseKeypointEstimator {
                         PoseEstimatorParams params);
   ~PoseKeypointEstimator();
 
-  // Renders the views of `world` as it is (the object attached to the arm as robot link
-  // `object_link`), adds the camera noise drawn from `seed`, and registers the template. X_WG is
-  // the gripper pose from the robot's kinematics, X_GK_detected the keypoint detection used as the
-  // initial alignment. Never reads the object's true pose.
-  GraspedPoseEstimate Estimate(const sim::World& world, int object_link, const Isometry3& X_WG,
+  // Where the cameras go: one pose X_WC (OpenCV convention, up in the image is W's z) per
+  // configured view, in the order of params.views, each looking from distance_m at the middle
+  // between the gripper (X_WG, from the robot's kinematics) and the detected keypoint
+  // (X_GK_detected) from the view's azimuth and elevation.
+  std::vector<Isometry3> CameraPoses(const Isometry3& X_WG, const Isometry3& X_GK_detected) const;
+  // The intrinsics the views are to be rendered with: width × height px, vertical field of view
+  // fov_y_rad.
+  render::CameraIntrinsics Intrinsics() const;
+
+  // Adds the camera noise drawn from `seed` to the depth of `views` (those of CameraPoses(X_WG,
+  // X_GK_detected), in that order, rendered with Intrinsics()), turns the pixels of the held
+  // object (segment `segment_id`) into a cloud in G and registers the template to it, initialised
+  // on the keypoint detection X_GK_detected. Sees only the views, never the object's true pose.
+  GraspedPoseEstimate Estimate(const std::vector<DepthView>& views, int segment_id, const Isometry3& X_WG,
                                const Isometry3& X_GK_detected, std::uint64_t seed) const;
 
   const std::string& template_name() const { return template_name_; }

@@ -1,5 +1,7 @@
 #include "viz/world_scene.h"
 
+#include "common/error.h"
+
 namespace kpam2::viz {
 namespace {
 
@@ -38,6 +40,7 @@ std::shared_ptr<render::TriangleMesh> FacingUp(const render::TriangleMesh& mesh,
 }  // namespace
 
 WorldScene::WorldScene(const sim::World& world) {
+  KPAM2_DEMAND(world.num_bodies() <= kRobotLinkSegmentIdBase, "more bodies than segmentation ids below the robot's");
   const RobotModel& m = world.robot();
   for (size_t l = 0; l < m.links().size(); ++l) {
     const Link& link = m.links()[l];
@@ -83,10 +86,10 @@ render::Scene WorldScene::Calc(const sim::World& world) const {
     r.casts_shadow = it.casts_shadow;
     if (it.robot_link >= 0) {
       r.X_WM = X_WL[it.robot_link] * it.X_LG;
-      r.segmentation_id = 1000 + it.robot_link;
+      r.segmentation_id = RobotLinkSegmentId(it.robot_link);
     } else {
       r.X_WM = world.BodyPose(it.body) * it.X_LG;
-      r.segmentation_id = it.body;
+      r.segmentation_id = BodySegmentId(it.body);
     }
     scene.items.push_back(r);
   }

@@ -10,15 +10,22 @@
 
 namespace kpam2::viz {
 
+// The segmentation ids of a WorldScene's render items, defined here and nowhere else: a free or
+// static body's pixels read its body id, a robot link's (with whatever is attached to it)
+// 1000 + its link index. Body ids stay below 1000.
+constexpr int kRobotLinkSegmentIdBase = 1000;
+constexpr int BodySegmentId(int body) { return body; }
+constexpr int RobotLinkSegmentId(int link) { return kRobotLinkSegmentIdBase + link; }
+
 class WorldScene {
  public:
   // Builds meshes for everything in `world` now. Bodies added or attached later need a new one.
   // A body named "table" is split into its top (the drop shadows' receiver, see
   // render::PhotoStyle) and its sides, drawn darker so that its edge reads as an edge.
   explicit WorldScene(const sim::World& world);
-  // The scene at the world's current state. Segmentation ids: robot links 1000 + link index,
-  // bodies their body id. Materials: painted metal for the arm, satin plastic/metal for the
-  // objects, matte wood for the table.
+  // The scene at the world's current state. Segmentation ids: RobotLinkSegmentId(link) for robot
+  // links, BodySegmentId(body) for bodies. Materials: painted metal for the arm, satin
+  // plastic/metal for the objects, matte wood for the table.
   render::Scene Calc(const sim::World& world) const;
   // Height in W (metres) of the table's top, where shadows fall; 0 without a table.
   double table_top_z_W() const { return table_top_z_W_; }

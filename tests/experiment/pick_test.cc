@@ -16,6 +16,8 @@
 #include "robot/kinematics.h"
 #include "robot/robot_model.h"
 #include "sim/world.h"
+#include "viz/depth_views.h"
+#include "viz/world_scene.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -63,7 +65,9 @@ TEST(KeypointDetection, TheGeometricDetectorFindsTheTipOfAStandingPegInTwoRender
   }
   std::mt19937_64 rng(5);
   DetectionInput in;
-  in.cloud_W = CaptureBodyCloud(w, body, views, WristCameraParams{}, rng);
+  const WristCameraParams camera;
+  const auto intrinsics = render::CameraIntrinsics::FromVerticalFov(camera.width, camera.height, camera.fov_y_rad);
+  in.cloud_W = SegmentCloud(viz::RenderDepthViews(w, views, intrinsics), viz::BodySegmentId(body), camera.noise, rng);
   ASSERT_GT(in.cloud_W.size(), 1000u);
   const KeypointDetection d = GeometricPegDetector().Detect(in, rng);
   ASSERT_TRUE(d.ok) << d.detail;
