@@ -14,9 +14,11 @@
 #include "perception/pose_estimator.h"
 #include "render/png_writer.h"
 #include "render/renderer.h"
+#include "render/thread_context.h"
 #include "tasks/common/pick.h"
 #include "tasks/common/trial_log.h"
 #include "tasks/registry.h"
+#include "viz/depth_views.h"
 #include "viz/world_scene.h"
 
 namespace kpam2::experiment {
@@ -52,9 +54,7 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
   state->fps = fps;
   return [state](const sim::World& world, const char* which) {
     constexpr int kWidth = 640, kHeight = 480;
-    // One context per thread, kept across trials (creating one costs more than a frame).
-    thread_local std::unique_ptr<render::OsmesaContext> context;
-    if (!context) context = std::make_unique<render::OsmesaContext>(kWidth, kHeight);
+    render::OsmesaContext& context = render::ThreadContext(kWidth, kHeight);
     if (!state->scene) state->scene = std::make_unique<viz::WorldScene>(world);
     const auto intr = render::CameraIntrinsics::FromVerticalFov(kWidth, kHeight, state->view.fov_y_deg * M_PI / 180);
     // A photographer's view of the task (see DefaultTaskView).
@@ -63,7 +63,7 @@ FrameHook TrialRenderHook(const std::string& dir, double fps, const std::string&
     render::PhotoStyle style;
     style.shadow_z_W = state->scene->table_top_z_W();
     style.edge_smoothing = false;  // keyframes within their 10 % budget (bench/render_overhead.sh); the gallery smooths
-    const cv::Mat rgb = render::RenderPhoto(*context, state->scene->Calc(world), X_WC, intr, style);
+    const cv::Mat rgb = render::RenderPhoto(context, state->scene->Calc(world), X_WC, intr, style);
     if (std::string(which) == "frame") {
       if (!state->video.isOpened()) {
         const std::string path = state->dir + "/" + state->stem + ".mp4";
@@ -131,13 +131,17 @@ TrialRecord DrawnRecord(const Scenario& s, const InstanceObjects& inst, const st
 
 namespace {
 
-// The pose baseline's look at the grasped object, as a GraspedEstimator: its camera noise from the
+// The pose baseline's look at the grasped object, as a GraspedEstimator: the world rendered from
+// the estimator's camera poses, the object held as robot link `link`; its camera noise from the
 // trial's own stream.
 GraspedEstimator EstimatorOf(const PoseKeypointEstimator* estimator, const TrialDraws& d) {
   const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
   return [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
                                   const Isometry3& X_GK_detected) {
-    const GraspedPoseEstimate p = estimator->Estimate(world, link, X_WG, X_GK_detected, camera_seed);
+    const std::vector<DepthView> views =
+        viz::RenderDepthViews(world, estimator->CameraPoses(X_WG, X_GK_detected), estimator->Intrinsics());
+    const GraspedPoseEstimate p =
+        estimator->Estimate(views, viz::RobotLinkSegmentId(link), X_WG, X_GK_detected, camera_seed);
     GraspedEstimate e;
     e.ok = p.ok;
     e.detail = p.detail;

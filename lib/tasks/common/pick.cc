@@ -12,6 +12,8 @@
 #include "planning/kpam_target.h"
 #include "render/renderer.h"
 #include "robot/kinematics.h"
+#include "viz/depth_views.h"
+#include "viz/world_scene.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -179,6 +181,8 @@ class Pick {
   // the detector finds the keypoint in the cloud.
   bool LookAndDetect() {
     int views_taken = 0;
+    const auto intrinsics =
+        render::CameraIntrinsics::FromVerticalFov(s_.camera.width, s_.camera.height, s_.camera.fov_y_rad);
     for (const CameraView& v : s_.views) {
       const Vector3 dir(std::cos(v.elevation_rad) * std::cos(v.azimuth_rad),
                         std::cos(v.elevation_rad) * std::sin(v.azimuth_rad), std::sin(v.elevation_rad));
@@ -186,7 +190,8 @@ class Pick {
       const IkResult r = Ik(X_WC_want * s_.camera.X_GC.inverse(), q_home_, robot_);
       if (!r.converged || !w_.RobotCollisions(r.q, 0.0).empty()) continue;
       w_.SetRobotState(r.q, VectorX::Zero(n_));
-      const std::vector<Vector3> seen = CaptureBodyCloud(w_, object_, {FkTool(r.q) * s_.camera.X_GC}, s_.camera, rng_);
+      const std::vector<DepthView> view = viz::RenderDepthViews(w_, {FkTool(r.q) * s_.camera.X_GC}, intrinsics);
+      const std::vector<Vector3> seen = SegmentCloud(view, viz::BodySegmentId(object_), s_.camera.noise, rng_);
       cloud_.insert(cloud_.end(), seen.begin(), seen.end());
       ++views_taken;
     }
