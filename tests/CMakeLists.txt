@@ -31,12 +31,20 @@ add_test(NAME report_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.sh
 
 add_subdirectory(render)
 add_subdirectory(objects)
-add_subdirectory(experiment)
 
-add_executable(experiment_test experiment/peg_hole_task_test.cc experiment/usb_port_test.cc experiment/lego_block_test.cc experiment/pick_test.cc
-  experiment/wiping_test.cc experiment/runner_test.cc)
-target_link_libraries(experiment_test PRIVATE kpam2_experiment opencv_videoio GTest::gtest_main)
-gtest_discover_tests(experiment_test DISCOVERY_TIMEOUT 60)
+# The scenario format, the records, the tables (no simulation).
+add_executable(scenario_test scenario/scenario_test.cc results/trial_record_test.cc
+  report/tables_test.cc)
+target_include_directories(scenario_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scenario_test PRIVATE kpam2_experiment GTest::gtest_main)
+gtest_discover_tests(scenario_test DISCOVERY_TIMEOUT 60)
+
+# The tasks (each task's trial in Bullet, the pick) and the runner.
+add_executable(tasks_test tasks/insertion/peg_hole_task_test.cc tasks/insertion/usb_port_test.cc
+  tasks/lego/lego_block_test.cc tasks/common/pick_test.cc tasks/wiping/wiping_test.cc run/runner_test.cc)
+target_include_directories(tasks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tasks_test PRIVATE kpam2_experiment opencv_videoio GTest::gtest_main)
+gtest_discover_tests(tasks_test DISCOVERY_TIMEOUT 60)
 add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # Faults during a run: --isolate, the test-only KPAM2_INJECT_FAULT, diverging simulations.
 add_test(NAME isolate_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/isolate_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
-#include "experiment_fixtures.h"
+#include "scenario/scenario_fixtures.h"
 
 namespace kpam2::experiment {
 namespace {

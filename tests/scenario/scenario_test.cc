@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
-#include "experiment_fixtures.h"
+#include "scenario/scenario_fixtures.h"
 #include "tasks/registry.h"
 #include "tasks/wiping/task_def.h"
 
