@@ -6,6 +6,7 @@
 add_library(kpam2_core STATIC
   ${CMAKE_BINARY_DIR}/generated/version.cc
   common/error.cc
+  common/random.cc
   robot/robot_model.cc
   robot/kinematics.cc
   sensing/wrench.cc

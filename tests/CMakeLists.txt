@@ -6,6 +6,7 @@ add_executable(core_test
   robot/kinematics_test.cc
   sensing/wrench_test.cc
   sensing/ft_sensor_test.cc
+  common/random_test.cc
   control/velocity_controller_test.cc
   control/torque_controller_test.cc
   perception/kinematic_tracker_test.cc
@@ -33,7 +34,7 @@ add_subdirectory(render)
 add_subdirectory(objects)
 
 # The scenario format, the records, the tables (no simulation).
-add_executable(scenario_test scenario/scenario_test.cc results/trial_record_test.cc
+add_executable(scenario_test scenario/scenario_test.cc scenario/draws_test.cc results/trial_record_test.cc
   report/tables_test.cc)
 target_include_directories(scenario_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scenario_test PRIVATE kpam2_experiment GTest::gtest_main)

@@ -13,7 +13,7 @@ Vector3 Unproject(const render::CameraIntrinsics& k, int u, int v, double z) {
 }  // namespace
 
 cv::Mat AddDepthNoise(const cv::Mat& depth, const render::CameraIntrinsics& k, const DepthNoiseParams& p,
-                      std::mt19937_64& rng) {
+                      Rng& rng) {
   CV_Assert(depth.type() == CV_32FC1);
   const int w = depth.cols, h = depth.rows;
   const auto z_at = [&](int u, int v) -> double {
@@ -54,22 +54,21 @@ cv::Mat AddDepthNoise(const cv::Mat& depth, const render::CameraIntrinsics& k, c
 
   // 3–5. The value each returning pixel reads.
   cv::Mat out(h, w, CV_32FC1, cv::Scalar(0));
-  std::normal_distribution<double> gauss(0.0, 1.0);
   const double fb = k.fx * p.baseline_m;
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       if (!valid.at<uint8_t>(v, u)) continue;
       int us = u, vs = v;
       if (p.lateral_sigma_px > 0) {
-        us = u + static_cast<int>(std::lround(p.lateral_sigma_px * gauss(rng)));
-        vs = v + static_cast<int>(std::lround(p.lateral_sigma_px * gauss(rng)));
+        us = u + static_cast<int>(std::lround(p.lateral_sigma_px * rng.Normal()));
+        vs = v + static_cast<int>(std::lround(p.lateral_sigma_px * rng.Normal()));
         if (us < 0 || vs < 0 || us >= w || vs >= h || !valid.at<uint8_t>(vs, us)) {
           us = u;
           vs = v;
         }
       }
       double z = z_at(us, vs);
-      if (p.axial_sigma_at_1m_m > 0) z += p.axial_sigma_at_1m_m * z * z * gauss(rng);
+      if (p.axial_sigma_at_1m_m > 0) z += p.axial_sigma_at_1m_m * z * z * rng.Normal();
       if (p.disparity_step_px > 0 && fb > 0 && z > 0) {
         const double d = std::max(p.disparity_step_px, std::round(fb / z / p.disparity_step_px) * p.disparity_step_px);
         z = fb / d;

@@ -17,7 +17,7 @@
 // A parameter of 0 switches its effect off. Randomness only from the rng passed in.
 #pragma once
 
-#include <random>
+#include "common/random.h"
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -31,7 +31,7 @@ namespace kpam2 {
 
 // The noisy depth image (CV_32FC1, 0 = no return) from the exact one.
 cv::Mat AddDepthNoise(const cv::Mat& depth, const render::CameraIntrinsics& intrinsics, const DepthNoiseParams& params,
-                      std::mt19937_64& rng);
+                      Rng& rng);
 
 // The points p_CP (in C) of the pixels whose segmentation equals `id` and whose depth is valid,
 // row by row; every `stride`-th such pixel in each direction.

@@ -8,9 +8,9 @@
 namespace kpam2 {
 namespace {
 
-Vector3 RandomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0, 1);
-  Vector3 v(n(rng), n(rng), n(rng));
+Vector3 RandomUnit(Rng& rng) {
+  Vector3 v;
+  for (int i = 0; i < 3; ++i) v[i] = rng.Normal();
   return v.norm() > 1e-12 ? Vector3(v.normalized()) : Vector3(Vector3::UnitX());
 }
 
@@ -22,15 +22,14 @@ double Percentile(std::vector<double> v, double q) {
 
 }  // namespace
 
-KeypointDetection OracleKeypointDetector::Detect(const DetectionInput& in, std::mt19937_64& rng) const {
+KeypointDetection OracleKeypointDetector::Detect(const DetectionInput& in, Rng& rng) const {
   // Draw order fixed: position (3), rotation axis (3) and angle (1), outlier test and direction.
-  std::normal_distribution<double> n(0, 1);
-  Vector3 dp(n(rng), n(rng), n(rng));
+  Vector3 dp;
+  for (int i = 0; i < 3; ++i) dp[i] = rng.Normal();
   dp *= noise_.position_sigma_m;
   const Vector3 axis = RandomUnit(rng);
-  const double angle = noise_.orientation_sigma_rad * n(rng);
-  std::uniform_real_distribution<double> u(0, 1);
-  const bool outlier = u(rng) < noise_.outlier_probability;
+  const double angle = noise_.orientation_sigma_rad * rng.Normal();
+  const bool outlier = rng.Uniform01() < noise_.outlier_probability;
   const Vector3 dir = RandomUnit(rng);
   if (outlier) dp = noise_.outlier_m * dir;
   KeypointDetection d;
@@ -42,7 +41,7 @@ KeypointDetection OracleKeypointDetector::Detect(const DetectionInput& in, std::
   return d;
 }
 
-KeypointDetection GeometricPegDetector::Detect(const DetectionInput& in, std::mt19937_64&) const {
+KeypointDetection GeometricPegDetector::Detect(const DetectionInput& in, Rng&) const {
   KeypointDetection d;
   const std::vector<Vector3>& c = in.cloud_W;
   if (static_cast<int>(c.size()) < p_.min_points) {

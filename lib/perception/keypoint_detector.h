@@ -12,7 +12,7 @@
 //    points near the tip. Its error is whatever the geometry and the camera noise make it.
 #pragma once
 
-#include <random>
+#include "common/random.h"
 #include <string>
 #include <vector>
 
@@ -34,7 +34,7 @@ struct DetectionInput {
 class KeypointDetector {
  public:
   virtual ~KeypointDetector() = default;
-  virtual KeypointDetection Detect(const DetectionInput& input, std::mt19937_64& rng) const = 0;
+  virtual KeypointDetection Detect(const DetectionInput& input, Rng& rng) const = 0;
 };
 
 struct OracleNoise {
@@ -47,7 +47,7 @@ struct OracleNoise {
 class OracleKeypointDetector final : public KeypointDetector {
  public:
   explicit OracleKeypointDetector(OracleNoise noise) : noise_(noise) {}
-  KeypointDetection Detect(const DetectionInput& input, std::mt19937_64& rng) const override;
+  KeypointDetection Detect(const DetectionInput& input, Rng& rng) const override;
 
  private:
   OracleNoise noise_;
@@ -61,7 +61,7 @@ struct GeometricPegDetectorParams {
 class GeometricPegDetector final : public KeypointDetector {
  public:
   explicit GeometricPegDetector(GeometricPegDetectorParams params = {}) : p_(params) {}
-  KeypointDetection Detect(const DetectionInput& input, std::mt19937_64& rng) const override;
+  KeypointDetection Detect(const DetectionInput& input, Rng& rng) const override;
 
  private:
   GeometricPegDetectorParams p_;

@@ -1,7 +1,6 @@
 #include "perception/pose_estimator.h"
 
 #include <cmath>
-#include <random>
 #include <stdexcept>
 
 #include "perception/depth_camera.h"
@@ -50,7 +49,7 @@ GraspedPoseEstimate PoseKeypointEstimator::Estimate(const std::vector<DepthView>
                                                     std::uint64_t seed) const {
   GraspedPoseEstimate e;
   const Isometry3 X_GW = X_WG.inverse();
-  std::mt19937_64 rng(seed);
+  Rng rng(seed);
   std::vector<Vector3> cloud_G;
   for (const DepthView& view : views) {
     const cv::Mat depth = AddDepthNoise(view.depth, view.intrinsics, p_.noise, rng);

@@ -5,7 +5,7 @@
 namespace kpam2 {
 
 std::vector<Vector3> SegmentCloud(const std::vector<DepthView>& views, int segment_id, const DepthNoiseParams& noise,
-                                  std::mt19937_64& rng) {
+                                  Rng& rng) {
   std::vector<Vector3> cloud_W;
   for (const DepthView& view : views) {
     const cv::Mat depth = AddDepthNoise(view.depth, view.intrinsics, noise, rng);

@@ -4,7 +4,7 @@
 // object's pose.
 #pragma once
 
-#include <random>
+#include "common/random.h"
 #include <vector>
 
 #include "common/notation.h"
@@ -33,6 +33,6 @@ struct WristCameraParams {
 // and row by row within a view, after the depth camera's noise `noise` (perception/depth_camera.h)
 // is added to each view's exact depth. The noise is drawn from `rng`, view after view.
 std::vector<Vector3> SegmentCloud(const std::vector<DepthView>& views, int segment_id, const DepthNoiseParams& noise,
-                                  std::mt19937_64& rng);
+                                  Rng& rng);
 
 }  // namespace kpam2

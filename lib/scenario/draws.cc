@@ -11,30 +11,7 @@ std::uint64_t TrialSeed(std::uint64_t scenario_seed, int index) {
   return z ^ (z >> 31);
 }
 
-double Rng::Uniform01() { return static_cast<double>(engine_() >> 11) * (1.0 / 9007199254740992.0); }
-
-double Rng::Uniform(const Range& r) { return r.lo == r.hi ? r.lo : r.lo + (r.hi - r.lo) * Uniform01(); }
-
-double Rng::Normal() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  double u1 = Uniform01();
-  while (u1 <= 0) u1 = Uniform01();
-  const double u2 = Uniform01();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(2 * M_PI * u2);
-  has_spare_ = true;
-  return r * std::cos(2 * M_PI * u2);
-}
-
-Vector3 Rng::UnitVector() {
-  const double z = 2 * Uniform01() - 1;
-  const double phi = 2 * M_PI * Uniform01();
-  const double s = std::sqrt(std::max(0.0, 1 - z * z));
-  return Vector3(s * std::cos(phi), s * std::sin(phi), z);
-}
+std::uint64_t StreamSeed(std::uint64_t trial_seed, Stream s) { return TrialSeed(trial_seed, static_cast<int>(s)); }
 
 Isometry3 DrawDetectionError(const DetectionNoise& noise, Rng& rng) {
   // Always draw the same number of variates, so that changing a σ does not shift later draws.
@@ -53,18 +30,18 @@ TrialDraws DrawTrial(const Scenario& s, int index) {
   d.seed = TrialSeed(s.seed, index);
   Rng rng(d.seed);
   d.instance = s.instances.empty() ? 0 : index % static_cast<int>(s.instances.size());
-  d.grasp << rng.Uniform(s.grasp.along_m), rng.Uniform(s.grasp.across_m), rng.Uniform(s.grasp.roll_rad),
-      rng.Uniform(s.grasp.pitch_rad), rng.Uniform(s.grasp.yaw_rad), 0.0;
+  d.grasp << DrawUniform(rng, s.grasp.along_m), DrawUniform(rng, s.grasp.across_m), DrawUniform(rng, s.grasp.roll_rad),
+      DrawUniform(rng, s.grasp.pitch_rad), DrawUniform(rng, s.grasp.yaw_rad), 0.0;
   if (!s.placement.list.empty()) {
     const PlacementPose& p = s.placement.list[index % s.placement.list.size()];
     d.placement = Eigen::Vector3d(p.x_m, p.y_m, p.yaw_rad);
   } else {
-    d.placement = Eigen::Vector3d(rng.Uniform(s.placement.x_m), rng.Uniform(s.placement.y_m),
-                                  rng.Uniform(s.placement.yaw_rad));
+    d.placement = Eigen::Vector3d(DrawUniform(rng, s.placement.x_m), DrawUniform(rng, s.placement.y_m),
+                                  DrawUniform(rng, s.placement.yaw_rad));
   }
   d.peg_error = DrawDetectionError(s.perception.grasped, rng);
   d.hole_error = DrawDetectionError(s.perception.fixture, rng);
-  d.sensor_seed = rng.Next();
+  d.sensor_seed = StreamSeed(d.seed, Stream::kWristSensor);
   return d;
 }
 

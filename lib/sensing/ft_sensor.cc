@@ -5,12 +5,11 @@
 namespace kpam2 {
 
 Vector6 MeasureWrench(const FtSensorParams& params, const Vector6& F_S_S_ideal, double dt_s,
-                      std::mt19937_64& rng, FtSensorState& state) {
+                      Rng& rng, FtSensorState& state) {
   Vector6 raw = F_S_S_ideal + params.bias_S;
   if (params.force_noise_sigma_N > 0 || params.torque_noise_sigma_Nm > 0) {
-    std::normal_distribution<double> unit(0.0, 1.0);
-    for (int i = 0; i < 3; ++i) raw[i] += params.torque_noise_sigma_Nm * unit(rng);
-    for (int i = 3; i < 6; ++i) raw[i] += params.force_noise_sigma_N * unit(rng);
+    for (int i = 0; i < 3; ++i) raw[i] += params.torque_noise_sigma_Nm * rng.Normal();
+    for (int i = 3; i < 6; ++i) raw[i] += params.force_noise_sigma_N * rng.Normal();
   }
   if (params.cutoff_hz <= 0) return raw;
   if (!state.initialised) {

@@ -3,7 +3,7 @@
 // and the random generator are per-trial data passed in.
 #pragma once
 
-#include <random>
+#include "common/random.h"
 
 #include "common/notation.h"
 
@@ -24,6 +24,6 @@ struct FtSensorState {
 // One sensor reading F_S_S ([τ; f] that the tool exerts on the sensor, at S, in S) from the ideal
 // wrench, after a time step dt_s. Draws noise from `rng`.
 Vector6 MeasureWrench(const FtSensorParams& params, const Vector6& F_S_S_ideal, double dt_s,
-                      std::mt19937_64& rng, FtSensorState& state);
+                      Rng& rng, FtSensorState& state);
 
 }  // namespace kpam2

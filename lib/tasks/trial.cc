@@ -135,7 +135,7 @@ namespace {
 // the estimator's camera poses, the object held as robot link `link`; its camera noise from the
 // trial's own stream.
 GraspedEstimator EstimatorOf(const PoseKeypointEstimator* estimator, const TrialDraws& d) {
-  const std::uint64_t camera_seed = TrialSeed(d.seed, 1);  // the camera's noise, its own stream
+  const std::uint64_t camera_seed = StreamSeed(d.seed, Stream::kPoseCamera);
   return [estimator, camera_seed](const sim::World& world, int link, const Isometry3& X_WG,
                                   const Isometry3& X_GK_detected) {
     const std::vector<DepthView> views =

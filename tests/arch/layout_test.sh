@@ -4,7 +4,10 @@
 #     in one task folder (lib/tasks/<folder>/) and the registry (lib/tasks/registry.*);
 #  2. no lib/perception/ file includes a simulator header (sim/, viz/) or Bullet;
 #  3. Bullet is included only in lib/sim/ (and its tests in tests/sim/);
-#  4. no file in lib/ or cli/ is over 600 lines.
+#  4. no file in lib/ or cli/ is over 600 lines;
+#  5. randomness: no <random> distribution in lib/ (their numbers differ between standard
+#     libraries; common/random.h has the project's), and each named random stream
+#     (scenario/draws.h, enum class Stream) is read at exactly one place in lib/.
 # Usage: layout_test.sh KPAM2_BINARY SOURCE_DIR
 set -uo pipefail
 kpam2="$1"
@@ -40,6 +43,16 @@ while read -r n f; do
   [ "$f" = total ] && continue
   [ "$n" -le 600 ] || bad "$f has $n lines (at most 600 in lib/ and cli/)"
 done < <(find "$src/lib" "$src/cli" -name '*.h' -o -name '*.cc' | xargs wc -l | sed "s#$src/##")
+
+hits=$(grep -rnE 'std::(normal|uniform_real|uniform_int|bernoulli|exponential|poisson|discrete)_distribution' "$src/lib" || true)
+[ -z "$hits" ] || bad "a standard-library distribution in lib/ (use common/random.h): $hits"
+streams=$(sed -n '/^enum class Stream/,/^};/p' "$src/lib/scenario/draws.h" | grep -oE '^ *k[A-Za-z]+' | tr -d ' ')
+[ -n "$streams" ] || bad "no random streams found in lib/scenario/draws.h"
+for st in $streams; do
+  uses=$(grep -rn "Stream::$st\b" "$src/lib" --include='*.cc' --include='*.h' | grep -v "^$src/lib/scenario/draws.h:" || true)
+  n=$(printf '%s' "$uses" | grep -c . || true)
+  [ "$n" = 1 ] || bad "random stream $st is read at $n places in lib/ (one consumer each): $uses"
+done
 
 [ $fail = 0 ] && echo "layout_test: passed ($(echo $ids | wc -w) tasks)"
 exit $fail

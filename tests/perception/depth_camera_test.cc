@@ -41,7 +41,7 @@ std::pair<double, double> ErrorStats(const cv::Mat& depth, double z) {
 TEST(DepthCamera, AxialNoiseGrowsWithDepthSquared) {
   DepthNoiseParams p = Off();
   p.axial_sigma_at_1m_m = 0.0015;
-  std::mt19937_64 rng(3);
+  kpam2::Rng rng(3);
   const auto near = ErrorStats(AddDepthNoise(cv::Mat(120, 160, CV_32FC1, cv::Scalar(0.5)), Intrinsics(), p, rng), 0.5);
   const auto far = ErrorStats(AddDepthNoise(cv::Mat(120, 160, CV_32FC1, cv::Scalar(1.0)), Intrinsics(), p, rng), 1.0);
   EXPECT_NEAR(near.second, 0.0015 * 0.25, 0.0015 * 0.25 * 0.05);
@@ -53,7 +53,7 @@ TEST(DepthCamera, DisparityQuantisationGivesDiscreteDepths) {
   DepthNoiseParams p = Off();
   p.baseline_m = 0.05;
   p.disparity_step_px = 0.125;
-  std::mt19937_64 rng(1);
+  kpam2::Rng rng(1);
   const render::CameraIntrinsics k = Intrinsics();
   cv::Mat depth(120, 160, CV_32FC1);
   for (int v = 0; v < depth.rows; ++v)
@@ -76,7 +76,7 @@ TEST(DepthCamera, PixelsAtDepthEdgesReadNothing) {
   p.edge_dropout_px = 1;
   cv::Mat depth(120, 160, CV_32FC1, cv::Scalar(0.5));
   depth.colRange(80, 160).setTo(0.55);  // a 5 cm step between columns 79 and 80
-  std::mt19937_64 rng(1);
+  kpam2::Rng rng(1);
   const cv::Mat out = AddDepthNoise(depth, Intrinsics(), p, rng);
   for (int v = 1; v < 119; ++v) {
     EXPECT_EQ(out.at<float>(v, 79), 0.0f);
@@ -103,7 +103,7 @@ TEST(DepthCamera, SurfacesSeenEdgeOnReadNothing) {
   DepthNoiseParams p = Off();
   p.grazing_dropout_rad = 75 * M_PI / 180;
   const render::CameraIntrinsics k = Intrinsics();
-  std::mt19937_64 rng(1);
+  kpam2::Rng rng(1);
   const cv::Mat steep = AddDepthNoise(TiltedPlane(k, 0.5, 84 * M_PI / 180), k, p, rng);
   const cv::Mat gentle = AddDepthNoise(TiltedPlane(k, 0.5, 30 * M_PI / 180), k, p, rng);
   EXPECT_EQ(steep.at<float>(60, 80), 0.0f);   // 84° from the ray at the image centre
@@ -115,7 +115,7 @@ TEST(DepthCamera, SameSeedSameImage) {
   const DepthNoiseParams p;  // everything on
   const render::CameraIntrinsics k = Intrinsics();
   const cv::Mat depth = TiltedPlane(k, 0.4, 0.3);
-  std::mt19937_64 a(9), b(9);
+  kpam2::Rng a(9), b(9);
   const cv::Mat x = AddDepthNoise(depth, k, p, a), y = AddDepthNoise(depth, k, p, b);
   EXPECT_EQ(cv::norm(x, y, cv::NORM_INF), 0.0);
 }

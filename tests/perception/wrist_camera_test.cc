@@ -42,7 +42,7 @@ Isometry3 Pose(double yaw, const Vector3& p) {
 TEST(SegmentCloud, ThePixelsOfTheSegmentAreUnprojectedIntoW) {
   const std::vector<DepthView> views = {Wall(0.5, Pose(0.3, Vector3(0.1, 0.2, 0.3))),
                                         Wall(0.8, Pose(-1.0, Vector3(0.5, -0.1, 0.2)))};
-  std::mt19937_64 rng(1);
+  kpam2::Rng rng(1);
   const std::vector<Vector3> cloud_W = SegmentCloud(views, 3, Off(), rng);
   ASSERT_EQ(cloud_W.size(), 2u * 40 * 40);
   for (size_t i = 0; i < cloud_W.size(); ++i) {
@@ -63,16 +63,16 @@ TEST(SegmentCloud, TheNoiseIsDrawnViewAfterView) {
   const std::vector<DepthView> views = {Wall(0.5, Pose(0.3, Vector3(0.1, 0.2, 0.3))),
                                         Wall(0.8, Pose(-1.0, Vector3(0.5, -0.1, 0.2)))};
   const DepthNoiseParams noise;  // the default camera
-  std::mt19937_64 together(7), apart(7);
+  kpam2::Rng together(7), apart(7);
   const std::vector<Vector3> both = SegmentCloud(views, 3, noise, together);
   std::vector<Vector3> one_by_one = SegmentCloud({views[0]}, 3, noise, apart);
   const std::vector<Vector3> second = SegmentCloud({views[1]}, 3, noise, apart);
   one_by_one.insert(one_by_one.end(), second.begin(), second.end());
   ASSERT_EQ(both.size(), one_by_one.size());
   for (size_t i = 0; i < both.size(); ++i) EXPECT_EQ(both[i], one_by_one[i]) << i;
-  EXPECT_EQ(together(), apart());
+  EXPECT_EQ(together.Next(), apart.Next());
   // And the noise is there: the first view's points do not all lie on its wall.
-  std::mt19937_64 rng(7);
+  kpam2::Rng rng(7);
   int off_wall = 0;
   for (const Vector3& p_W : SegmentCloud({views[0]}, 3, noise, rng)) {
     off_wall += std::abs((views[0].X_WC.inverse() * p_W).z() - 0.5) > 1e-6;

@@ -12,7 +12,7 @@ TEST(FtSensor, BiasNoiseAndFilterBehaveAsConfigured) {
   p.bias_S << 0, 0, 0, 0.5, 0, 0;
   p.force_noise_sigma_N = 0.2;
   p.cutoff_hz = 0;
-  std::mt19937_64 rng(3);
+  kpam2::Rng rng(3);
   FtSensorState state;
   const Vector6 truth = Spatial(Vector3::Zero(), Vector3(0, 0, -4.905));
   double sum = 0, sum2 = 0;
@@ -38,7 +38,7 @@ TEST(FtSensor, BiasNoiseAndFilterBehaveAsConfigured) {
   const double rc = 1.0 / (2 * M_PI * 10), alpha = 1e-3 / (rc + 1e-3);
   EXPECT_NEAR(out[3], 1 - std::pow(1 - alpha, tau_steps), 1e-12);
   EXPECT_NEAR(out[3], 1 - std::exp(-1.0), 0.05);
-  std::mt19937_64 r2(3);
+  kpam2::Rng r2(3);
   FtSensorState s2;
   FtSensorParams b;
   b.bias_S = p.bias_S;
@@ -49,7 +49,7 @@ TEST(FtSensor, SameSeedSameReadings) {
   FtSensorParams p;
   p.force_noise_sigma_N = 0.5;
   p.torque_noise_sigma_Nm = 0.05;
-  std::mt19937_64 a(42), b(42);
+  kpam2::Rng a(42), b(42);
   FtSensorState sa, sb;
   for (int i = 0; i < 100; ++i)
     EXPECT_EQ(MeasureWrench(p, Vector6::Zero(), 1e-3, a, sa), MeasureWrench(p, Vector6::Zero(), 1e-3, b, sb));

@@ -412,7 +412,7 @@ class Pick {
   const int tool_;
   const std::vector<int> fingers_;
   const int n_;
-  std::mt19937_64 rng_;  // camera noise and the detector's draws
+  Rng rng_;  // camera noise and the detector's draws
   PickOutcome out_;
   VectorX q_home_, q_closed_, q_lifted_;
   std::vector<Vector3> cloud_;   // the object's points seen from the views, in W
@@ -435,9 +435,8 @@ PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
 PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, const RobotModel& robot,
                             const std::string& held_keypoint, int symmetry_order, const Isometry3& X_WH, const Isometry3& X_WK_start_est,
                             const TrialDraws& d) {
-  std::mt19937_64 rng(TrialSeed(d.seed, 2));
-  std::uniform_real_distribution<double> u(0, 1);
-  const auto draw = [&](const Range& r) { return r.lo + (r.hi - r.lo) * u(rng); };
+  Rng rng(StreamSeed(d.seed, Stream::kPickPlacement));
+  const auto draw = [&](const Range& r) { return r.lo + (r.hi - r.lo) * rng.Uniform01(); };  // (always one draw)
   const double x = draw(s.start.x_m), y = draw(s.start.y_m), yaw = draw(s.start.yaw_rad);
   PickSetup p;
   p.object = &inst.held;
@@ -447,11 +446,11 @@ PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, cons
   // the rest (a standing-only scenario draws what it drew before).
   const std::vector<std::string>& faces = s.start.faces;
   const std::string face =
-      faces.size() == 1 ? faces[0] : faces[std::min(faces.size() - 1, static_cast<size_t>(u(rng) * faces.size()))];
+      faces.size() == 1 ? faces[0] : faces[std::min(faces.size() - 1, static_cast<size_t>(rng.Uniform01() * faces.size()))];
   if (face == "lying") {
     // On its side: the axis (O's z, from the tip) horizontal along the yaw, turned about it by a
     // random angle, the lowest point 1 mm up; it rolls onto a face as it settles.
-    const double roll = 2 * M_PI * u(rng);
+    const double roll = 2 * M_PI * rng.Uniform01();
     p.X_WO_table.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix() *
                             Eigen::AngleAxisd(-M_PI / 2, Vector3::UnitY()).toRotationMatrix() *
                             Eigen::AngleAxisd(roll, Vector3::UnitZ()).toRotationMatrix();
@@ -478,7 +477,7 @@ PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, cons
   // 200: under 1.5° over 18 LEGO picks); the solve stops early at the residual threshold.
   p.sim = s.sim;
   p.sim.solver_iterations = std::max(p.sim.solver_iterations, kPickSolverIterations);
-  p.seed = TrialSeed(d.seed, 3);
+  p.seed = StreamSeed(d.seed, Stream::kPickPerception);
   std::unique_ptr<KeypointDetector> detector;
   if (s.start.detector == "geometric") {
     detector = std::make_unique<GeometricPegDetector>();

@@ -9,7 +9,6 @@
 // the oracle detector (its documented role) and for nothing the methods act on.
 #pragma once
 
-#include <random>
 #include <string>
 
 #include "scenario/draws.h"

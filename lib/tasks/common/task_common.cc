@@ -170,7 +170,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   using Clock = std::chrono::steady_clock;
   ControlLoopResult out;
   const double dt = world.params().time_step_s;
-  std::mt19937_64 sensor_rng(c.sensor_seed);
+  Rng sensor_rng(c.sensor_seed);
   FtSensorState sensor_state;
   // Payload identification at rest.
   world.SetJointModes(std::vector<JointMode>(robot.num_positions(), JointMode::kPosition));

@@ -132,7 +132,7 @@ class WipingTask : public Task {
   std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& s, const InstanceObjects& inst,
                                    const TrialDraws& d, bool pose_estimate) const override {
     const WipingSpec& w = s.Block<WipingSpec>();
-    Rng width_rng(TrialSeed(d.seed, 2));
+    Rng width_rng(StreamSeed(d.seed, Stream::kPadWidth));
     double half_width =
         0.5 * inst.held.parameters.at("pad_width_m") + s.perception.grasped.position_sigma_m * width_rng.Normal();
     if (pose_estimate) {

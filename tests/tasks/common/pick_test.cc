@@ -63,7 +63,7 @@ TEST(KeypointDetection, TheGeometricDetectorFindsTheTipOfAStandingPegInTwoRender
     const Vector3 eye = target + 0.3 * Vector3(std::cos(0.8) * std::cos(az), std::cos(0.8) * std::sin(az), std::sin(0.8));
     views.push_back(render::LookAt(eye, target, Vector3::UnitZ()));
   }
-  std::mt19937_64 rng(5);
+  kpam2::Rng rng(5);
   DetectionInput in;
   const WristCameraParams camera;
   const auto intrinsics = render::CameraIntrinsics::FromVerticalFov(camera.width, camera.height, camera.fov_y_rad);
@@ -82,7 +82,7 @@ TEST(KeypointDetection, TheGeometricDetectorFindsTheTipOfAStandingPegInTwoRender
 TEST(KeypointDetection, TheOracleIsTheTruthPlusItsConfiguredError) {
   DetectionInput in;
   in.X_WK_true.translation() = Vector3(0.4, 0.1, 0.02);
-  std::mt19937_64 rng(1);
+  kpam2::Rng rng(1);
   EXPECT_TRUE(OracleKeypointDetector(OracleNoise{}).Detect(in, rng).X_WK.isApprox(in.X_WK_true, 1e-15));
   OracleNoise outliers;
   outliers.outlier_probability = 1;
