@@ -1,6 +1,7 @@
-// Internal to kpam2_experiment_io: strict reading of JSON input fields, each problem collected with
-// the file, the JSON pointer and what was expected; exact unit conversion between the JSON units
-// (mm, deg) and the SI values the structs hold; locale-independent number formatting.
+// Strict reading of JSON input fields, each problem collected with the file, the JSON pointer and
+// what was expected; exact unit conversion between the JSON units (mm, deg) and the SI values the
+// structs hold; locale-independent number formatting. For the scenario format (kpam2_scenario)
+// and the readers built on it (the tasks' own blocks, the records).
 #pragma once
 
 #include <cstdint>

@@ -84,7 +84,7 @@ struct PoseBaselineSpec {
 // in the hand with a sampled grasp perturbation and a noisy keypoint detection — or "on_table":
 // the object stands on the table at a pose drawn from `region` (on its tip for pegs and USB
 // drives, studs up for bricks), the wrist camera looks from `views`, a detector finds the held
-// keypoint, and the pick (experiment/pick_task.h) grasps it and brings it to the closed-loop start.
+// keypoint, and the pick (tasks/common/pick.h) grasps it and brings it to the closed-loop start.
 struct StartSpec {
   std::string mode = "grasped";   // or "on_table"
   Range x_m{0.45, 0.45};

@@ -1,7 +1,7 @@
-// The scenario's blocks that belong to one task or to the start (scenario.cc reads the rest):
-// `start` (the pick from the table, with its camera views), `lego`, `wiping`, and the check
-// across `start` and `task`. Each records its errors with the file and JSON pointer in `r`.
-// Internal to kpam2_experiment.
+// The scenario's `start` block (the pick from the table, with its camera views) and the check
+// across `start` and the task (scenario.cc reads the rest; the tasks read their own blocks).
+// Each records its errors with the file and JSON pointer in `r`.
+// Internal to kpam2_scenario.
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-// The keyframes of a run (lib/experiment's render hook writing through the background PNG
+// The keyframes of a run (the generic trial's render hook, lib/tasks/trial.h, writing through the background PNG
 // writer) are all on disk, complete, when RunScenario returns: with worker threads, and with
 // --isolate, where each child must flush before it exits. Run each case in a process of its own
 // (see CMakeLists.txt: a process that has rendered cannot fork a renderer).

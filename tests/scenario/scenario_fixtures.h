@@ -1,4 +1,4 @@
-// Shared helpers for the experiment_io tests: a private temporary directory per test, with a tiny
+// Shared helpers for the scenario-format tests: a private temporary directory per test, with a tiny
 // object catalog, and file writing.
 #pragma once
 

@@ -1,6 +1,6 @@
 // The LEGO task's outcome (Table I row 3): where the brick ended up on the baseplate, from the true
 // poses the simulation left — seated on the target studs, off by a stud, jammed part-way, or still
-// on the stud tops. The trial loop is the insertion task's (peg_hole_task.h) with the keypoints
+// on the stud tops. The trial loop is the insertion task's (tasks/insertion/insertion_task.h) with the keypoints
 // brick_bottom (held) and stud_target (fixture); objects/lego.h has the geometry and the fit.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The pick from the table (experiment/pick_task.h): detection on a known render, and the chain
+// The pick from the table (tasks/common/pick.h): detection on a known render, and the chain
 // from a peg standing on the table to the closed-loop start.
 #include <unistd.h>
 
