@@ -122,15 +122,7 @@ class InsertionTask : public Task {
   TrialOutcome Run(const TaskTrial& t, const RobotModel& robot, Agent& agent, const FrameHook& hook,
                    TrialRecord* r) const override {
     const Scenario& s = *t.scenario;
-    PegHoleTrialSetup setup;
-    static_cast<TrialCommon&>(setup) = t.common;
-    setup.peg = &t.instance->held;
-    setup.hole = &t.instance->fixture;
-    setup.X_WH = t.X_WF;
-    setup.X_WH_est = t.X_WF_est;
-    setup.success_depth_m = s.success_depth_m;
-    setup.clearance_m = s.hole.clearance_m;
-    const PegHoleOutcome out = RunPegHoleTrial(robot, setup, agent, hook);
+    const PegHoleOutcome out = RunPegHoleTrial(robot, InsertionTrialSetup(*this, t), agent, hook);
     r->final_depth_m = out.final_depth_m;
     r->final_lateral_m = out.final_lateral_m;
     r->penetration_flag = out.peak_penetration_m > 0.5 * s.hole.clearance_m;
@@ -161,6 +153,20 @@ TaskView MakeView(const Vector3& target_H, const Vector3& eye_H, double fov_y_de
 }
 
 }  // namespace
+
+PegHoleTrialSetup InsertionTrialSetup(const Task& task, const TaskTrial& t) {
+  PegHoleTrialSetup setup;
+  static_cast<TrialCommon&>(setup) = t.common;
+  setup.peg = &t.instance->held;
+  setup.hole = &t.instance->fixture;
+  setup.held_keypoint = task.held_keypoint();
+  setup.fixture_keypoint = task.fixture_keypoint();
+  setup.X_WH = t.X_WF;
+  setup.X_WH_est = t.X_WF_est;
+  setup.success_depth_m = t.scenario->success_depth_m;
+  setup.clearance_m = t.scenario->hole.clearance_m;
+  return setup;
+}
 
 Isometry3 PlacedFixturePose(const Scenario& s, const InstanceObjects& inst, const std::string& fixture_keypoint,
                             const TrialDraws& d) {

@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "tasks/insertion/insertion_task.h"
 #include "tasks/task.h"
 
 namespace kpam2::experiment {
@@ -17,5 +18,9 @@ std::unique_ptr<const Task> MakeUsbPortTask();
 // the table. Shared with the LEGO task, whose baseplate is placed the same way.
 Isometry3 PlacedFixturePose(const Scenario& s, const InstanceObjects& inst, const std::string& fixture_keypoint,
                             const TrialDraws& d);
+
+// The insertion trial's setup for a trial of `task` (its keypoints; the scenario's success depth
+// and clearance); the caller adds a task's own scoring (PegHoleTrialSetup::score_end).
+PegHoleTrialSetup InsertionTrialSetup(const Task& task, const TaskTrial& t);
 
 }  // namespace kpam2::experiment

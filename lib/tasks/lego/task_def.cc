@@ -115,16 +115,7 @@ class LegoBlockTask : public Task {
   TrialOutcome Run(const TaskTrial& t, const RobotModel& robot, Agent& agent, const FrameHook& hook,
                    TrialRecord* r) const override {
     const Scenario& s = *t.scenario;
-    PegHoleTrialSetup setup;
-    static_cast<TrialCommon&>(setup) = t.common;
-    setup.peg = &t.instance->held;
-    setup.hole = &t.instance->fixture;
-    setup.held_keypoint = held_keypoint();
-    setup.fixture_keypoint = fixture_keypoint();
-    setup.X_WH = t.X_WF;
-    setup.X_WH_est = t.X_WF_est;
-    setup.success_depth_m = s.success_depth_m;
-    setup.clearance_m = s.hole.clearance_m;
+    PegHoleTrialSetup setup = InsertionTrialSetup(*this, t);
     setup.score_end = ScoreBrickOnStuds;
     const PegHoleOutcome out = RunPegHoleTrial(robot, setup, agent, hook);
     r->final_depth_m = out.final_depth_m;
