@@ -443,7 +443,11 @@ Json ParseFile(const std::string& path) {
 
 
 Scenario LoadScenarioWith(const std::string& path, const std::string& objects_dir, const TaskFormats& tasks) {
-  const Json root = ParseFile(path);
+  return LoadScenarioJsonWith(ParseFile(path), path, objects_dir, tasks);
+}
+
+Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const std::string& objects_dir,
+                              const TaskFormats& tasks) {
   InputErrors errors;
   FieldReader r(path, &errors);
   Scenario s;

@@ -168,6 +168,10 @@ struct Scenario {
 // (tasks/registry.h; this function is defined there: link kpam2_tasks); LoadScenarioWith in
 // scenario/task_format.h takes the tasks explicitly.
 Scenario LoadScenario(const std::string& path, const std::string& objects_dir);
+// LoadScenario for a scenario already parsed (e.g. one made in memory from another): `path` is the
+// file it is (or will be) in — it names it in every error and its directory resolves relative
+// paths; it need not exist. Reads no file but the objects' (catalog, meshes, keypoints).
+Scenario LoadScenarioJson(const nlohmann::json& root, const std::string& path, const std::string& objects_dir);
 
 
 // The scenario with every default filled in, as JSON text (stable key order, units in key names),

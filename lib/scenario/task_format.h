@@ -61,5 +61,8 @@ struct TaskFormats {
 
 // LoadScenario (scenario.h) with the tasks given explicitly.
 Scenario LoadScenarioWith(const std::string& path, const std::string& objects_dir, const TaskFormats& tasks);
+// The same for a scenario already parsed (LoadScenarioJson in scenario.h).
+Scenario LoadScenarioJsonWith(const internal::Json& root, const std::string& path, const std::string& objects_dir,
+                              const TaskFormats& tasks);
 
 }  // namespace kpam2::experiment

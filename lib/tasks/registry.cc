@@ -75,4 +75,8 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir) {
   return LoadScenarioWith(path, objects_dir, AllTaskFormats());
 }
 
+Scenario LoadScenarioJson(const nlohmann::json& root, const std::string& path, const std::string& objects_dir) {
+  return LoadScenarioJsonWith(root, path, objects_dir, AllTaskFormats());
+}
+
 }  // namespace kpam2::experiment
