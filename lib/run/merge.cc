@@ -99,12 +99,19 @@ MergeResult MergeResultDirs(const MergeOptions& o) {
     std::fprintf(stderr, "kpam2: warning: %s; merging what there is (--allow-partial)\n", what.c_str());
   }
 
+  const auto check_out = [&]() {
+    if (fs::exists(o.out_dir + "/trials.jsonl") && !o.overwrite) {
+      throw InputError(o.out_dir, "--out", "already holds trials.jsonl; choose another --out, or pass --overwrite to "
+                                           "replace it");
+    }
+  };
+  if (o.check_only) {
+    check_out();
+    return result;
+  }
   fs::create_directories(o.out_dir);
   const DirectoryLock lock(o.out_dir);
-  if (fs::exists(o.out_dir + "/trials.jsonl") && !o.overwrite) {
-    throw InputError(o.out_dir, "--out", "already holds trials.jsonl; choose another --out, or pass --overwrite to "
-                                         "replace it");
-  }
+  check_out();
   RemoveResults(o.out_dir);
   WriteFileAtomically(o.out_dir + "/scenario.resolved.json", WithoutShard(infos.front().scenario_text));
   const std::vector<std::string> written = WriteCanonicalResults(o.out_dir, jobs, lines, timing);

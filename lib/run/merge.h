@@ -15,6 +15,7 @@ struct MergeOptions {
   std::string out_dir;            // created; must not be one of `dirs`
   bool allow_partial = false;     // accept missing trials (and drop torn last lines)
   bool overwrite = false;         // replace the results already in out_dir
+  bool check_only = false;        // make every check (and throw as a merge would), write nothing
 };
 
 struct MergeResult {
