@@ -29,6 +29,15 @@ struct RunOptions {
   double fps = 25;         // video frame rate
 };
 
+// `kpam2 sweep`: a run per point of a parameter sweep (run/param_sweep.h); `run` holds the
+// options it shares with `kpam2 run` (scenario, out_dir, threads, isolate, shard, resume …).
+struct SweepOptions {
+  RunOptions run;                 // out_dir default: results/<scenario name>_sweep (…/shard_<I>)
+  std::vector<std::string> vary;  // "POINTER=V1,V2,…", one per varied key
+  bool zip = false;               // pair the keys' values instead of the grid
+  bool dry_run = false;           // check every point and list them; run and write nothing
+};
+
 struct MergeOptions {
   std::vector<std::string> dirs;  // result directories (shards)
   std::string out_dir;
@@ -42,6 +51,9 @@ int RunRobotInfo(const std::string& urdf);
 // `kpam2 run`: exit code 0, or 130 when interrupted (SIGINT/SIGTERM) after writing the finished
 // trials and printing the command that resumes the run.
 int RunRun(const RunOptions& options);
+// `kpam2 sweep`: exit code 0, or 130 when interrupted (as RunRun).
+int RunSweep(const SweepOptions& options);
+// Merges run directories, or sweep directories point by point (all inputs of one kind).
 int RunMerge(const MergeOptions& options);
 int RunValidate(const std::string& scenario);
 // Lists the registered tasks (tasks/registry.h): id, Table I row, catalog, own scenario blocks.

@@ -45,9 +45,41 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--log-every", run.log_every, "A log row every N control steps (1 ms each)")->check(CLI::Range(1, 100000));
   run.program = argc > 0 ? argv[0] : "kpam2";
 
+  kpam2::cli::SweepOptions sweep;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "Sweep scenario values: a run directory per point (a grid, or --zip), then sweep.csv and sweep.md");
+  sweep_cmd->add_option("scenario", sweep.run.scenario, "Scenario JSON (the base)")->required();
+  sweep_cmd->add_option("--vary", sweep.vary,
+                        "POINTER=V1,V2,… : a JSON pointer into the resolved scenario (e.g. /hole/clearance_mm) and its "
+                        "values — JSON, a bare word (a string), or xF: F times the scenario's own value (a number, a "
+                        "[lo, hi] range, every number in an object, e.g. /grasp=x0.5,x1,x2); repeat for a grid")
+      ->required()
+      ->allow_extra_args(false);
+  sweep_cmd->add_flag("--zip", sweep.zip, "Pair the values of the --vary keys (equal counts) instead of the grid");
+  sweep_cmd->add_flag("--dry-run", sweep.dry_run, "Check every point and list the points; run and write nothing");
+  sweep_cmd->add_option("--out", sweep.run.out_dir,
+                        "Output directory (default results/<scenario name>_sweep); refused if it holds results, see "
+                        "--resume, --overwrite");
+  sweep_cmd->add_flag("--quiet", sweep.run.quiet, "No progress on stderr");
+  sweep_cmd->add_option("-j,--jobs", sweep.run.threads, "Trials in parallel within a point (results identical to -j 1)")
+      ->check(CLI::Range(1, 256));
+  sweep_cmd->add_flag("--isolate", sweep.run.isolate, "Each trial in a child process (as for kpam2 run)");
+  sweep_cmd->add_option("--shard", sweep.run.shard,
+                        "Run only slice I/N of every point's trials; kpam2 merge joins the N sweep directories");
+  CLI::Option* sweep_resume =
+      sweep_cmd->add_flag("--resume", sweep.run.resume, "Continue the sweep in --out: finished trials are kept");
+  CLI::Option* sweep_overwrite = sweep_cmd->add_flag("--overwrite", sweep.run.overwrite, "Replace the sweep in --out");
+  sweep_resume->excludes(sweep_overwrite);
+  sweep_cmd->add_option("--render", sweep.run.render, "What to render of the sampled trials of each point: none, keyframes or video")
+      ->check(CLI::IsMember({"none", "keyframes", "video"}));
+  sweep_cmd->add_option("--render-sample", sweep.run.render_sample, "Render the first N trials of each method at each point")
+      ->check(CLI::Range(0, 1000000));
+  sweep.run.program = run.program = argc > 0 ? argv[0] : "kpam2";
+
   kpam2::cli::MergeOptions merge;
-  CLI::App* merge_cmd = app.add_subcommand("merge", "Merge result directories (shards of one scenario) into one");
-  merge_cmd->add_option("dirs", merge.dirs, "Result directories to merge")->required();
+  CLI::App* merge_cmd = app.add_subcommand(
+      "merge", "Merge result directories (shards of one scenario, or of one sweep: point by point) into one");
+  merge_cmd->add_option("dirs", merge.dirs, "Result directories to merge (runs, or sweeps)")->required();
   merge_cmd->add_option("--out", merge.out_dir, "Output directory (created)")->required();
   merge_cmd->add_flag("--allow-partial", merge.allow_partial, "Merge even when trials are missing");
   merge_cmd->add_flag("--overwrite", merge.overwrite, "Replace the results already in --out");
@@ -87,6 +119,7 @@ int main(int argc, char** argv) {
     if (*demo_cmd) return kpam2::cli::RunDemo(demo);
     if (*robot_cmd) return kpam2::cli::RunRobotInfo(urdf);
     if (*run_cmd) return kpam2::cli::RunRun(run);
+    if (*sweep_cmd) return kpam2::cli::RunSweep(sweep);
     if (*merge_cmd) return kpam2::cli::RunMerge(merge);
     if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
     if (*tasks_cmd) return kpam2::cli::RunTasks();

@@ -1,7 +1,8 @@
 // kpam2 report DIR: one self-contained report.html in DIR (no server, no network): the tables
 // (Table I and II form, reasons, paired tests, per instance, keypoint errors), the gallery and the
-// plots when DIR has them, and keyframes of successful and failed trials. Images are referenced
-// beside it (paths relative to DIR). A script counts the images that loaded into
+// plots when DIR has them, and keyframes of successful and failed trials; for a sweep directory
+// (kpam2 sweep: DIR/sweep.md) the sweep's table over its points and its plots instead. Images are
+// referenced beside it (paths relative to DIR). A script counts the images that loaded into
 // <body data-images-loaded>, so a headless browser can check the page.
 #include <algorithm>
 #include <cstdio>
@@ -102,6 +103,18 @@ std::vector<std::string> RunDirs(const std::string& dir) {
   return out;
 }
 
+// The points of a sweep directory (kpam2 sweep): DIR/points/<point>/ that hold trials.jsonl.
+std::vector<std::string> SweepPointDirs(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "points", ec)) {
+    if (e.is_directory() && fs::exists(e.path() / "trials.jsonl")) out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw InputError(dir, "", "a sweep directory (sweep.md) without points/*/trials.jsonl");
+  return out;
+}
+
 std::string Figure(const std::string& src, const std::string& caption) {
   return "<figure><img src=\"" + Escape(src) + "\" alt=\"" + Escape(caption) + "\"><figcaption>" + Escape(caption) +
          "</figcaption></figure>\n";
@@ -110,7 +123,9 @@ std::string Figure(const std::string& src, const std::string& caption) {
 }  // namespace
 
 int RunReport(const std::string& dir) {
-  const std::vector<std::string> runs = RunDirs(dir);
+  // A sweep (DIR/sweep.md, kpam2 sweep): its points are the runs, and its table the section.
+  const bool sweep = fs::exists(fs::path(dir) / "sweep.md");
+  const std::vector<std::string> runs = sweep ? SweepPointDirs(dir) : RunDirs(dir);
   const std::vector<experiment::TrialRecord> records = experiment::ReadTrials(runs);
   const fs::path root = fs::absolute(dir);
   std::string html =
@@ -120,10 +135,22 @@ int RunReport(const std::string& dir) {
       "th{background:#eef}figure{display:inline-block;margin:6px;vertical-align:top}"
       "figure img{max-width:380px;border:1px solid #ccc}figcaption{font-size:0.8em;max-width:380px}\n"
       ".wide img{max-width:1150px}\n</style></head>\n<body data-images-loaded=\"0\">\n<h1>kpam2 report</h1>\n";
-  html += "<p>Runs: ";
-  for (const auto& r : runs) html += "<code>" + Escape(fs::relative(fs::absolute(r), root).string()) + "</code> ";
+  html += sweep ? "<p>Sweep points: " : "<p>Runs: ";
+  for (const auto& r : runs) {
+    const std::string rel = fs::relative(fs::absolute(r), root).string();
+    html += sweep ? "<a href=\"" + Escape(rel) + "/table.md\"><code>" + Escape(rel) + "</code></a> "
+                  : "<code>" + Escape(rel) + "</code> ";
+  }
   html += "— " + std::to_string(records.size()) + " trials.</p>\n";
-  html += MarkdownToHtml(experiment::FormatTableMarkdown(records));
+  if (sweep) {
+    // The points' records are not pooled into one Table I: each point is its own experiment.
+    std::ifstream in(root / "sweep.md");
+    std::stringstream md;
+    md << in.rdbuf();
+    html += "<section id=\"sweep\">\n" + MarkdownToHtml(md.str()) + "</section>\n";
+  } else {
+    html += MarkdownToHtml(experiment::FormatTableMarkdown(records));
+  }
 
   // Plots and the gallery, when the directory has them.
   std::vector<std::pair<std::string, std::string>> wide;
@@ -149,6 +176,7 @@ int RunReport(const std::string& dir) {
   std::string ok, failed;
   int shown = 0;
   for (const auto& r : records) {
+    if (sweep) break;  // the same trial ids at every point: the keyframes are in each point's report
     for (const auto& run : runs) {
       const fs::path stem = fs::path(run) / "renders" / (r.method + "_" + std::to_string(r.trial));
       if (!fs::exists(stem.string() + "_first.png")) continue;

@@ -1,4 +1,5 @@
-// `kpam2 run`, `kpam2 merge`, `kpam2 validate`, `kpam2 table`: scenarios in, trial records and tables out.
+// `kpam2 run`, `kpam2 sweep`, `kpam2 merge`, `kpam2 validate`, `kpam2 table`: scenarios in, trial records and
+// tables out.
 #include <signal.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include "cli/commands.h"
 #include "common/error.h"
 #include "run/merge.h"
+#include "run/param_sweep.h"
 #include "run/runner.h"
 #include "scenario/scenario.h"
 #include "report/tables.h"
@@ -79,6 +81,38 @@ std::string Quote(const std::string& s) {
   return q + "'";
 }
 
+// The options `kpam2 run` and `kpam2 sweep` share, for the runner.
+experiment::RunOptions BaseRunOptions(const RunOptions& o) {
+  experiment::RunOptions ro;
+  if (!o.shard.empty()) ro.shard = experiment::ParseShard(o.shard);
+  ro.progress = !o.quiet;
+  ro.threads = o.threads;
+  ro.isolate = o.isolate;
+  ro.render = o.render == "none" ? experiment::RenderMode::kNone
+              : o.render == "video" ? experiment::RenderMode::kVideo
+                                    : experiment::RenderMode::kKeyframes;
+  ro.render_sample = o.render_sample;
+  ro.video_fps = o.fps;
+  ro.existing = o.resume      ? experiment::ExistingResults::kResume
+                : o.overwrite ? experiment::ExistingResults::kOverwrite
+                              : experiment::ExistingResults::kRefuse;
+  ro.stop = &g_interrupts;
+  return ro;
+}
+
+// The shared options of the command that resumes (after " --out DIR"), ending in --resume;
+// `with_render`: the render options too.
+std::string ResumeFlags(const RunOptions& o, const experiment::Shard& shard, bool with_render) {
+  std::string flags;
+  if (o.threads != 1) flags += " -j " + std::to_string(o.threads);
+  if (o.isolate) flags += " --isolate";
+  if (!shard.whole()) flags += " --shard " + shard.ToString();
+  if (o.quiet) flags += " --quiet";
+  if (with_render && o.render != "keyframes") flags += " --render " + o.render;
+  if (with_render && o.render_sample >= 0) flags += " --render-sample " + std::to_string(o.render_sample);
+  return flags + " --resume";
+}
+
 }  // namespace
 
 int RunTasks() {
@@ -104,14 +138,10 @@ int RunValidate(const std::string& scenario_path) {
 int RunRun(const RunOptions& o) {
   // Everything about the input is checked before anything is written.
   const experiment::Scenario s = experiment::LoadScenario(o.scenario, ObjectsDir());
-  experiment::RunOptions ro;
-  if (!o.shard.empty()) ro.shard = experiment::ParseShard(o.shard);
+  experiment::RunOptions ro = BaseRunOptions(o);
   std::string out = o.out_dir;
   if (out.empty()) out = "results/" + s.name + (ro.shard.whole() ? "" : "/shard_" + std::to_string(ro.shard.index));
   ro.out_dir = out;
-  ro.progress = !o.quiet;
-  ro.threads = o.threads;
-  ro.isolate = o.isolate;
   if (o.log == "all") {
     ro.log_all = true;
   } else if (!o.log.empty()) {
@@ -130,22 +160,9 @@ int RunRun(const RunOptions& o) {
     }
   }
   ro.log_every = o.log_every;
-  ro.render = o.render == "none" ? experiment::RenderMode::kNone
-              : o.render == "video" ? experiment::RenderMode::kVideo
-                                    : experiment::RenderMode::kKeyframes;
-  ro.render_sample = o.render_sample;
-  ro.video_fps = o.fps;
-  ro.existing = o.resume      ? experiment::ExistingResults::kResume
-                : o.overwrite ? experiment::ExistingResults::kOverwrite
-                              : experiment::ExistingResults::kRefuse;
-  ro.stop = &g_interrupts;
 
-  std::string resume = Quote(o.program) + " run " + Quote(o.scenario) + " --out " + Quote(out);
-  if (o.threads != 1) resume += " -j " + std::to_string(o.threads);
-  if (o.isolate) resume += " --isolate";
-  if (!ro.shard.whole()) resume += " --shard " + ro.shard.ToString();
-  if (o.quiet) resume += " --quiet";
-  resume += " --resume";
+  const std::string resume = Quote(o.program) + " run " + Quote(o.scenario) + " --out " + Quote(out) +
+                             ResumeFlags(o, ro.shard, false);
   const std::string trials = out + "/trials.jsonl";
   SetStopMessage("\nkpam2: stopped at once; the finished trials are in " + trials + ". Resume with:\n  " + resume +
                  "\n");
@@ -161,7 +178,69 @@ int RunRun(const RunOptions& o) {
   return 0;
 }
 
+int RunSweep(const SweepOptions& o) {
+  experiment::SweepSpec spec;
+  spec.scenario_path = o.run.scenario;
+  for (const std::string& v : o.vary) spec.axes.push_back(experiment::ParseSweepAxis(v));
+  spec.mode = o.zip ? experiment::SweepMode::kZip : experiment::SweepMode::kGrid;
+  experiment::RunOptions ro = BaseRunOptions(o.run);
+  std::string out = o.run.out_dir;
+  if (out.empty()) {
+    out = "results/" + experiment::LoadScenario(spec.scenario_path, ObjectsDir()).name + "_sweep" +
+          (ro.shard.whole() ? "" : "/shard_" + std::to_string(ro.shard.index));
+  }
+  ro.out_dir = out;
+  // Every point is checked before anything is written.
+  const experiment::SweepPlan plan = experiment::PlanSweep(spec, ObjectsDir(), out);
+  if (o.dry_run) {
+    std::printf("%s: %zu valid sweep points (%s), into %s/points/:\n", o.run.scenario.c_str(), plan.points.size(),
+                experiment::ToString(spec.mode).c_str(), out.c_str());
+    for (const auto& p : plan.points) {
+      int trials = 0;
+      for (const auto& m : p.scenario.methods) trials += m.trials;
+      std::printf("  %s  %d trials, hash %s\n", p.name.c_str(), trials, experiment::ScenarioHash(p.scenario).c_str());
+    }
+    return 0;
+  }
+
+  std::string resume = Quote(o.run.program) + " sweep " + Quote(o.run.scenario);
+  for (const std::string& v : o.vary) resume += " --vary " + Quote(v);
+  if (o.zip) resume += " --zip";
+  resume += " --out " + Quote(out) + ResumeFlags(o.run, ro.shard, true);
+  SetStopMessage("\nkpam2: stopped at once; the finished trials are in " + out + "/points/*/trials.jsonl. Resume " +
+                 "with:\n  " + resume + "\n");
+  const InterruptHandlers handlers;
+  const auto result = experiment::RunSweep(plan, ro);
+  if (result.interrupted) {
+    std::fprintf(stderr, "kpam2: interrupted: %d of %d points are done in %s. Resume with:\n  %s\n",
+                 result.points_done, result.points, out.c_str(), resume.c_str());
+    return 130;
+  }
+  std::printf("%s", result.summary_markdown.c_str());
+  std::printf("\nresults: %s/ (sweep.csv, sweep.md, sweep.json, points/<point>/ a run each); plots: python3 "
+              "scripts/plot_sweep.py %s\n", out.c_str(), Quote(out).c_str());
+  return 0;
+}
+
 int RunMerge(const MergeOptions& o) {
+  size_t sweeps = 0;
+  for (const std::string& dir : o.dirs) sweeps += experiment::IsSweepDir(dir);
+  if (sweeps > 0) {
+    if (sweeps < o.dirs.size()) {
+      throw InputError("kpam2 merge", "", "some directories hold sweeps (sweep.json) and some do not: merge the "
+                                          "shards of one run, or of one sweep");
+    }
+    experiment::MergeOptions mo;
+    mo.dirs = o.dirs;
+    mo.out_dir = o.out_dir;
+    mo.allow_partial = o.allow_partial;
+    mo.overwrite = o.overwrite;
+    const auto result = experiment::MergeSweepDirs(mo);
+    std::printf("%s", result.summary_markdown.c_str());
+    std::printf("\nmerged %d of %d trials of %d sweep points from %zu directories into %s/\n", result.trials,
+                result.expected, result.points, o.dirs.size(), o.out_dir.c_str());
+    return 0;
+  }
   experiment::MergeOptions mo;
   mo.dirs = o.dirs;
   mo.out_dir = o.out_dir;

@@ -42,11 +42,14 @@ gtest_discover_tests(scenario_test DISCOVERY_TIMEOUT 60)
 
 # The tasks (each task's trial in Bullet, the pick) and the runner.
 add_executable(tasks_test tasks/insertion/peg_hole_task_test.cc tasks/insertion/usb_port_test.cc
-  tasks/lego/lego_block_test.cc tasks/common/pick_test.cc tasks/wiping/wiping_test.cc run/runner_test.cc)
+  tasks/lego/lego_block_test.cc tasks/common/pick_test.cc tasks/wiping/wiping_test.cc run/runner_test.cc
+  run/param_sweep_test.cc)
 target_include_directories(tasks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_test PRIVATE kpam2_experiment opencv_videoio GTest::gtest_main)
 gtest_discover_tests(tasks_test DISCOVERY_TIMEOUT 60)
 add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# Parameter sweeps (kpam2 sweep): kill -9 + resume and shards + merge give the same sweep.csv.
+add_test(NAME param_sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/param_sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # Faults during a run: --isolate, the test-only KPAM2_INJECT_FAULT, diverging simulations.
 add_test(NAME isolate_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/isolate_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME schema_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema/schema_test.py $<TARGET_FILE:kpam2>)
