@@ -50,6 +50,8 @@ gtest_discover_tests(tasks_test DISCOVERY_TIMEOUT 60)
 add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # Parameter sweeps (kpam2 sweep): kill -9 + resume and shards + merge give the same sweep.csv.
 add_test(NAME param_sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/param_sweep_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# Physical sanity on small sweeps: open-loop failure vs clearance, closed-loop failure vs noise.
+add_test(NAME sweep_sanity_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_sanity_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # Faults during a run: --isolate, the test-only KPAM2_INJECT_FAULT, diverging simulations.
 add_test(NAME isolate_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/isolate_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME schema_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema/schema_test.py $<TARGET_FILE:kpam2>)
