@@ -83,8 +83,8 @@ add_library(kpam2_report STATIC report/tables.cc)
 target_include_directories(kpam2_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_report PUBLIC kpam2_results kpam2_tasks)
 
-#   kpam2_run       the runner: threads or processes, shards, resume, merge, progress
-add_library(kpam2_run STATIC run/runner.cc run/sweep.cc run/progress.cc run/merge.cc)
+#   kpam2_run       the runner: one job (job.h), threads or processes, shards, resume, merge, progress
+add_library(kpam2_run STATIC run/job.cc run/runner.cc run/sweep.cc run/progress.cc run/merge.cc)
 target_include_directories(kpam2_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_run PUBLIC kpam2_tasks kpam2_report)
 

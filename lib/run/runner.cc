@@ -58,9 +58,7 @@ std::string TimingLine(const std::string& id, double wall_s, const double* physi
 // What every job needs, shared by the worker threads or inherited by the child processes.
 struct JobContext {
   const Scenario* scenario = nullptr;
-  const std::vector<InstanceObjects>* instances = nullptr;
-  const RobotModel* robot = nullptr;
-  std::map<std::string, std::shared_ptr<const PoseKeypointEstimator>> estimators;  // by method
+  const TrialResources* resources = nullptr;
   std::string render_dir;
   RenderMode render = RenderMode::kKeyframes;
   int render_sample = -1;  // < 0: the scenario's renders
@@ -71,33 +69,24 @@ struct JobContext {
   std::map<std::string, InjectedFault> faults;  // by trial id
 };
 
-// Runs one job (renders included) and times it.
+// Runs one job (renders of the sampled trials and logs of the chosen ones included) and times it.
 TrialOutput RunJob(const JobContext& c, const Job& job) {
-  const Scenario& s = *c.scenario;
-  FrameHook hook;
-  const TrialDraws d = DrawTrial(s, job.index);
-  const int sample = c.render_sample >= 0 ? c.render_sample : s.renders;
-  if (c.render != RenderMode::kNone && job.index < sample) {
-    const Task& task = FindTask(s.task);
-    hook = TrialRenderHook(c.render_dir, c.video_fps, job.method + "_" + std::to_string(job.index),
-                           task.ViewFrame(s, d), task.View());
-  }
-  const auto fault = c.faults.find(job.id());
-  double physics_s = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  TrialOutput out;
-  const auto estimator = c.estimators.find(job.method);
-  std::string log_path;
+  JobArtifacts artifacts;
+  const int sample = c.render_sample >= 0 ? c.render_sample : c.scenario->renders;
+  if (job.index < sample) artifacts.render = c.render;
+  artifacts.render_dir = c.render_dir;
+  artifacts.video_fps = c.video_fps;
   if (!c.log_dir.empty() && (c.log_ids.empty() || c.log_ids.count(job.id()))) {
-    log_path = c.log_dir + "/" + job.method + "_" + std::to_string(job.index) + ".csv";
+    artifacts.log_path = c.log_dir + "/" + JobFileStem(job) + ".csv";
   }
-  out.record = RunOneTrial(s, (*c.instances)[d.instance], *c.robot, job.method,
-                           estimator == c.estimators.end() ? nullptr : estimator->second.get(), d, hook,
-                           fault == c.faults.end() ? nullptr : &fault->second, log_path, c.log_every,
-                           c.render == RenderMode::kVideo && c.video_fps > 0 ? 1.0 / c.video_fps : 0.0, &physics_s);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  artifacts.log_every = c.log_every;
+  const auto fault = c.faults.find(job.id());
+  const JobRun run =
+      RunJobTrial(*c.scenario, *c.resources, job, artifacts, fault == c.faults.end() ? nullptr : &fault->second);
+  TrialOutput out;
+  out.record = run.record;
   out.line = ToJsonLine(out.record);
-  out.time_line = TimingLine(out.record.id, wall_s, &physics_s);
+  out.time_line = TimingLine(out.record.id, run.wall_s, &run.physics_s);
   return out;
 }
 
@@ -227,7 +216,7 @@ TrialOutput FinishChild(const JobContext& c, const Child& child, int status, con
   const Scenario& s = *c.scenario;
   const TrialDraws d = DrawTrial(s, child.job->index);
   TrialOutput out;
-  out.record = DrawnRecord(s, (*c.instances)[d.instance], child.job->method, d);
+  out.record = DrawnRecord(s, c.resources->instances[d.instance], child.job->method, d);
   out.record.success = false;
   out.record.failure = Failure::kCrash;
   out.record.failure_detail = what;
@@ -305,15 +294,9 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
 
   const std::string objects_out = o.out_dir + "/objects";
   fs::create_directories(objects_out);
-  std::vector<InstanceObjects> instances;
-  for (const auto& spec : s.instances) instances.push_back(BuildInstanceObjects(s, spec, objects_out));
-  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const TrialResources resources = BuildTrialResources(s, objects_out);
   context.scenario = &s;
-  context.instances = &instances;
-  context.robot = &robot;
-  for (const MethodSpec& m : s.methods) {
-    if (auto e = MakeGraspedEstimator(m.name, s, objects_out)) context.estimators[m.name] = std::move(e);
-  }
+  context.resources = &resources;
   context.render_dir = o.out_dir + "/renders";
   context.render = o.render;
   context.render_sample = o.render_sample;

@@ -10,16 +10,12 @@
 #include <vector>
 
 #include "scenario/scenario.h"
+#include "run/job.h"
 #include "run/sweep.h"
 #include "results/trial_record.h"
 #include "tasks/trial.h"
 
 namespace kpam2::experiment {
-
-// What a run renders of the trials it samples (the first `render_sample` of each method, or the
-// scenario's `renders`): nothing; keyframes (start, first contact, end as PNGs); or those plus an
-// MP4 video per trial. Rendering never changes a result.
-enum class RenderMode { kNone, kKeyframes, kVideo };
 
 struct RunOptions {
   std::string out_dir;        // created; holds trials.jsonl, timing.jsonl, tables, renders, objects
@@ -30,12 +26,14 @@ struct RunOptions {
   // non-zero exit) is recorded as Failure::kCrash with the signal in failure_detail, and the sweep
   // goes on. Every other record is byte-identical to a run without isolation.
   bool isolate = false;
-  // Per-trial time series (TrialLog) into out_dir/logs/<method>_<trial>.csv for these trial ids
-  // ("closed_loop/3"), or for every trial with log_all; one row every log_every control steps.
-  // Logging never changes a result.
+  // What is rendered of the trials the run samples (the first `render_sample` of each method, or
+  // the scenario's `renders`; RenderMode in job.h).
   RenderMode render = RenderMode::kKeyframes;
   int render_sample = -1;   // < 0: the scenario's renders
   double video_fps = 25;    // RenderMode::kVideo
+  // Per-trial time series (TrialLog) into out_dir/logs/<method>_<trial>.csv for these trial ids
+  // ("closed_loop/3"), or for every trial with log_all; one row every log_every control steps.
+  // Logging never changes a result.
   std::vector<std::string> log_ids;
   bool log_all = false;
   int log_every = 10;
