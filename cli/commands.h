@@ -36,6 +36,21 @@ struct MergeOptions {
   bool overwrite = false;      // replace results already in out_dir
 };
 
+struct CompareOptions {
+  std::string dir_a;     // result directories of the same draws
+  std::string dir_b;
+  std::string out_file;  // also write the comparison (Markdown) here; empty: stdout only
+};
+
+struct ReplayOptions {
+  std::string dir;                // a result directory
+  std::string trial_id;           // "<method>/<index>"
+  std::string render = "video";   // none | keyframes | video
+  double fps = 25;                // video frame rate
+  bool log = false;               // also the time series
+  int log_every = 10;             // a log row every this many control steps
+};
+
 // Each returns the process exit code; InputError propagates (→ exit code 2).
 int RunDemo(const DemoOptions& options);
 int RunRobotInfo(const std::string& urdf);
@@ -46,6 +61,11 @@ int RunMerge(const MergeOptions& options);
 int RunValidate(const std::string& scenario);
 // Lists the registered tasks (tasks/registry.h): id, Table I row, catalog, own scenario blocks.
 int RunTasks();
+// kpam2 compare: the paired comparison of two runs of the same draws (exit 0).
+int RunCompare(const CompareOptions& options);
+// kpam2 replay: one recorded trial run again with its renders; exit 0 when its record is
+// byte-identical to the stored one, 1 otherwise.
+int RunReplay(const ReplayOptions& options);
 int RunTable(const std::vector<std::string>& dirs, const std::string& out_dir);
 // kpam2 gallery: every instance of the scenario's category beside its fixture, keypoint frames drawn.
 int RunGallery(const std::string& scenario_path, const std::string& out_dir);

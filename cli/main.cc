@@ -64,6 +64,25 @@ int main(int argc, char** argv) {
   std::string table_out;
   table_cmd->add_option("--out", table_out, "Also write table.md, table.csv, table.tex (and table_instances.csv) here (created)");
 
+  kpam2::cli::CompareOptions compare;
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare", "Two runs of the same draws (another agent, gain or setting): paired outcomes and exact McNemar p per task and method");
+  compare_cmd->add_option("a", compare.dir_a, "Result directory A")->required();
+  compare_cmd->add_option("b", compare.dir_b, "Result directory B (the same draws as A)")->required();
+  compare_cmd->add_option("--out", compare.out_file, "Also write the comparison (Markdown) to this file");
+
+  kpam2::cli::ReplayOptions replay;
+  CLI::App* replay_cmd = app.add_subcommand(
+      "replay", "Re-run one recorded trial of a run with its video (DIR/replay/<method>_<index>/) and check its record is byte-identical");
+  replay_cmd->add_option("dir", replay.dir, "Result directory (scenario.resolved.json, trials.jsonl)")->required();
+  replay_cmd->add_option("trial", replay.trial_id, "Trial id, e.g. closed_loop/7")->required();
+  replay_cmd->add_option("--render", replay.render, "none, keyframes or video (keyframes and an MP4)")
+      ->check(CLI::IsMember({"none", "keyframes", "video"}))
+      ->capture_default_str();
+  replay_cmd->add_option("--fps", replay.fps, "Video frame rate (simulated time)")->check(CLI::Range(1.0, 1000.0));
+  replay_cmd->add_flag("--log", replay.log, "Also write the trial's time series (CSV)");
+  replay_cmd->add_option("--log-every", replay.log_every, "A log row every N control steps (1 ms each)")->check(CLI::Range(1, 100000));
+
   std::string gallery_scenario, gallery_out;
   CLI::App* gallery_cmd = app.add_subcommand("gallery", "Render every instance of a scenario's category with its keypoint frames");
   gallery_cmd->add_option("scenario", gallery_scenario, "Scenario JSON (its instances)")->required();
@@ -90,6 +109,8 @@ int main(int argc, char** argv) {
     if (*merge_cmd) return kpam2::cli::RunMerge(merge);
     if (*validate_cmd) return kpam2::cli::RunValidate(validate_path);
     if (*tasks_cmd) return kpam2::cli::RunTasks();
+    if (*compare_cmd) return kpam2::cli::RunCompare(compare);
+    if (*replay_cmd) return kpam2::cli::RunReplay(replay);
     if (*table_cmd) return kpam2::cli::RunTable(table_dirs, table_out);
     if (*gallery_cmd) return kpam2::cli::RunGallery(gallery_scenario, gallery_out);
     if (*report_cmd) return kpam2::cli::RunReport(report_dir);

@@ -78,13 +78,14 @@ target_include_directories(kpam2_tasks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_tasks PUBLIC kpam2_scenario kpam2_results kpam2_objects kpam2_viz kpam2_pose kpam2_planning
   PRIVATE opencv_videoio)
 
-#   kpam2_report    Tables I and II (Markdown, CSV, LaTeX) from records; task titles from the registry
-add_library(kpam2_report STATIC report/tables.cc)
+#   kpam2_report    Tables I and II (Markdown, CSV, LaTeX) from records, the paired comparison of two runs;
+#                   task titles from the registry
+add_library(kpam2_report STATIC report/tables.cc report/compare.cc)
 target_include_directories(kpam2_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_report PUBLIC kpam2_results kpam2_tasks)
 
-#   kpam2_run       the runner: one job (job.h), threads or processes, shards, resume, merge, progress
-add_library(kpam2_run STATIC run/job.cc run/runner.cc run/sweep.cc run/progress.cc run/merge.cc)
+#   kpam2_run       the runner: one job (job.h), threads or processes, shards, resume, merge, progress, replay
+add_library(kpam2_run STATIC run/job.cc run/runner.cc run/sweep.cc run/progress.cc run/merge.cc run/replay.cc)
 target_include_directories(kpam2_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_run PUBLIC kpam2_tasks kpam2_report)
 

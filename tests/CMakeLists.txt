@@ -35,7 +35,7 @@ add_subdirectory(objects)
 
 # The scenario format, the records, the tables (no simulation).
 add_executable(scenario_test scenario/scenario_test.cc scenario/draws_test.cc results/trial_record_test.cc
-  report/tables_test.cc)
+  report/tables_test.cc report/compare_test.cc)
 target_include_directories(scenario_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scenario_test PRIVATE kpam2_experiment GTest::gtest_main)
 gtest_discover_tests(scenario_test DISCOVERY_TIMEOUT 60)
@@ -50,6 +50,8 @@ add_test(NAME sweep_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $
 # Faults during a run: --isolate, the test-only KPAM2_INJECT_FAULT, diverging simulations.
 add_test(NAME isolate_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/isolate_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME schema_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema/schema_test.py $<TARGET_FILE:kpam2>)
+# kpam2 compare (paired outcomes of two runs) and kpam2 replay (one recorded trial again, with its video).
+add_test(NAME compare_replay_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_replay_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME bad_input_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:kpam2> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 # Tests that start the kpam2 binary hundreds of times: run by .ci/run (ctest -L slow), not by

@@ -15,6 +15,27 @@
 #include "tasks/registry.h"
 
 namespace kpam2::experiment {
+
+std::string MarkdownEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|' || c == '\\') out += '\\';  // '_' stays: no intraword emphasis in GFM
+    out += c;
+  }
+  return out;
+}
+
+double McNemarExactP(int b, int c) {
+  const int n = b + c, k = std::min(b, c);
+  if (n == 0) return 1.0;
+  double p = 0, term = std::pow(0.5, n);  // C(n, 0) / 2^n
+  for (int i = 0; i <= k; ++i) {
+    p += term;
+    term *= static_cast<double>(n - i) / (i + 1);
+  }
+  return std::min(1.0, 2 * p);
+}
+
 namespace {
 
 using internal::FormatFixed;
@@ -75,15 +96,6 @@ std::string IntervalText(const Tally& t, const char* dash) {
   if (t.trials == 0) return "";
   const RateInterval w = t.wilson();
   return "[" + Percent(w.lo) + dash + Percent(w.hi) + "%]";
-}
-
-std::string MarkdownEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|' || c == '\\') out += '\\';  // '_' stays: no intraword emphasis in GFM
-    out += c;
-  }
-  return out;
 }
 
 std::string LatexEscape(const std::string& s) {
@@ -307,19 +319,6 @@ std::string EstimateErrorMarkdown(const std::vector<TrialRecord>& records, const
     s += "\n";
   }
   return s;
-}
-
-// Exact two-sided McNemar test: b and c are the discordant pairs; p = P(min(b, c) or fewer of b + c
-// fair coin flips land one way, doubled, at most 1.
-double McNemarExactP(int b, int c) {
-  const int n = b + c, k = std::min(b, c);
-  if (n == 0) return 1.0;
-  double p = 0, term = std::pow(0.5, n);  // C(n, 0) / 2^n
-  for (int i = 0; i <= k; ++i) {
-    p += term;
-    term *= static_cast<double>(n - i) / (i + 1);
-  }
-  return std::min(1.0, 2 * p);
 }
 
 // Paired comparison of the closed loop against each baseline on the same draws (trial i of both

@@ -69,6 +69,14 @@ std::string FormatCell(int failures, int trials);
 // Table II-style note: reasons by count, most frequent first, e.g. "7 jam; 3 no overlap" ("" if none).
 std::string FormatReasons(const Tally& tally);
 
+// Exact two-sided McNemar test on the discordant pairs of a paired comparison: b pairs where only
+// the first succeeded, c where only the second did (b, c ≥ 0). p = P(min(b, c) or fewer of b + c
+// fair coin flips land one way), doubled, at most 1; 1 when b + c = 0.
+double McNemarExactP(int b, int c);
+
+// `s` for a Markdown table cell: '|' and backslashes escaped.
+std::string MarkdownEscape(const std::string& s);
+
 // The tables as text. Markdown: Table I with intervals, the failure-reason breakdown, the
 // per-instance table and the tuned-on split. CSV (task rows): task, method, failures, trials,
 // rate, wilson_lo, wilson_hi, then one column per failure reason (rates as fractions). The
