@@ -8,24 +8,7 @@
 set -u
 kpam2="$1"
 data="$2"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-ok() { echo "ok: $1"; }
-bad() { echo "FAIL: $1"; fail=1; }
-check() {  # expected_code description command...
-  local want="$1" what="$2"
-  shift 2
-  out=$("$@" 2>&1)
-  code=$?
-  if [ "$code" -ne "$want" ]; then bad "$what: exit $code, want $want; output: $out"; else ok "$what"; fi
-}
-expect_in() {  # needle description
-  case "$out" in
-    *"$1"*) echo "ok:   … mentions '$1'" ;;
-    *) bad "$2: output lacks '$1': $out" ;;
-  esac
-}
+. "$(dirname "$0")/test_lib.sh"
 
 # Run A (no detection noise), B (the same draws with 1 mm / 1° of noise), S (another seed).
 a_json="$data/scenarios/compare_small.json"

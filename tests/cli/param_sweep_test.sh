@@ -15,24 +15,7 @@ py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 scenario="$data/scenarios/sweep_points.json"
 vary=(--vary /hole/clearance_mm=0.2,0.5,x5)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-ok() { echo "ok: $1"; }
-bad() { echo "FAIL: $1"; fail=1; }
-check() {  # expected_code description command...
-  local want="$1" what="$2"
-  shift 2
-  out=$("$@" 2>&1)
-  code=$?
-  if [ "$code" -ne "$want" ]; then bad "$what: exit $code, want $want; output: $out"; else ok "$what"; fi
-}
-expect_in() {  # needle description
-  case "$out" in
-    *"$1"*) echo "ok:   … mentions '$1'" ;;
-    *) bad "$2: output lacks '$1': $out" ;;
-  esac
-}
+. "$(dirname "$0")/test_lib.sh"
 lines() { [ -f "$1" ] && wc -l < "$1" || echo 0; }
 all_lines() { cat "$1"/points/*/trials.jsonl 2>/dev/null | wc -l; }
 same_sweep() {  # dir_a dir_b description: sweep.csv and every point's trials.jsonl byte-identical

@@ -8,24 +8,7 @@ kpam2="$1"
 data="$2"
 scenario="$data/scenarios/sweep_small.json"
 other="$data/scenarios/tiny.json"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-ok() { echo "ok: $1"; }
-bad() { echo "FAIL: $1"; fail=1; }
-check() {  # expected_code description command...
-  local want="$1" what="$2"
-  shift 2
-  out=$("$@" 2>&1)
-  code=$?
-  if [ "$code" -ne "$want" ]; then bad "$what: exit $code, want $want; output: $out"; else ok "$what"; fi
-}
-expect_in() {  # needle description
-  case "$out" in
-    *"$1"*) echo "ok:   … mentions '$1'" ;;
-    *) bad "$2: output lacks '$1': $out" ;;
-  esac
-}
+. "$(dirname "$0")/test_lib.sh"
 same() {  # dir_a dir_b description files...
   local a="$1" b="$2" what="$3" f
   shift 3
