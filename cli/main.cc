@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
   CLI::App* table_cmd = app.add_subcommand("table", "Rebuild the tables from one or more result directories");
   table_cmd->add_option("dirs", table_dirs, "Directories holding trials.jsonl")->required();
   std::string table_out;
-  table_cmd->add_option("--out", table_out, "Also write table.md, table.csv, table.tex (and table_instances.csv) here (created)");
+  table_cmd->add_option("--out", table_out, "Also write table.md, table.csv, table.tex (and table_instances.csv, table_wrench_spread.csv) here (created)");
 
   kpam2::cli::CompareOptions compare;
   CLI::App* compare_cmd = app.add_subcommand(

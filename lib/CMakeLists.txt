@@ -67,6 +67,7 @@ add_library(kpam2_tasks STATIC
   tasks/common/task_common.cc
   tasks/common/pick.cc
   tasks/common/trial_log.cc
+  tasks/common/contact_profile.cc
   tasks/insertion/insertion_task.cc
   tasks/insertion/task_def.cc
   tasks/lego/lego_task.cc
@@ -80,7 +81,7 @@ target_link_libraries(kpam2_tasks PUBLIC kpam2_scenario kpam2_results kpam2_obje
 
 #   kpam2_report    Tables I and II (Markdown, CSV, LaTeX) from records, the paired comparison of two runs;
 #                   task titles from the registry
-add_library(kpam2_report STATIC report/tables.cc report/compare.cc)
+add_library(kpam2_report STATIC report/tables.cc report/compare.cc report/wrench_spread.cc)
 target_include_directories(kpam2_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kpam2_report PUBLIC kpam2_results kpam2_tasks)
 

@@ -6,14 +6,12 @@
 Writes into PLOTS_DIR:
   failure_rates.png  failure rate per instance and method with 95 % Wilson intervals, one panel
                      per task (from each DIR/trials.jsonl);
-  forces.png         when the runs have per-trial logs (kpam2 run --log ...): the paper's Fig. 6
-                     claim — the wrist torque as measured varies with the object and the grasp,
-                     the same torque re-expressed at the keypoint is alike across instances. One
-                     line per logged trial, time from its first contact.
+  forces.png         when closed-loop trials made contact: the paper's Fig. 6 claim from the
+                     records' contact profiles — the wrist wrench as measured varies with the
+                     object and the grasp, re-expressed at the keypoint it is alike. Per task the
+                     median and 25-75 % band over trials, from first contact.
 """
 import argparse
-import csv
-import glob
 import json
 import math
 import os
@@ -82,44 +80,55 @@ def plot_failure_rates(records, out):
     plt.close(fig)
 
 
-def read_log(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return rows
+PERIOD_S = 0.1  # kContactProfilePeriod_s (lib/results/trial_record.h)
 
 
-def norm3(row, a, b, c):
-    return math.sqrt(float(row[a]) ** 2 + float(row[b]) ** 2 + float(row[c]) ** 2)
+def quantiles(values, qs):
+    v = sorted(values)
+    out = []
+    for q in qs:
+        x = q * (len(v) - 1)
+        i = int(math.floor(x))
+        j = min(i + 1, len(v) - 1)
+        out.append(v[i] + (v[j] - v[i]) * (x - i))
+    return out
 
 
-def plot_forces(logs, instance_of, out):
-    fig, (ax_s, ax_k) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
-    for path in logs:
-        rows = read_log(path)
-        if not rows:
-            continue
-        contact = next((i for i, r in enumerate(rows) if float(r["true_contact_N"]) > 0.5), None)
-        if contact is None:
-            continue
-        t0 = float(rows[contact]["t_s"])
-        t = [float(r["t_s"]) - t0 for r in rows[contact:]]
-        # Torques about the sensor and about the keypoint, minus their value just before contact
-        # (gravity and bias), so that only what the contact adds is compared.
-        base = rows[max(0, contact - 1)]
-        ts = [math.dist([float(r[k]) for k in ("FS_tx_Nm", "FS_ty_Nm", "FS_tz_Nm")],
-                        [float(base[k]) for k in ("FS_tx_Nm", "FS_ty_Nm", "FS_tz_Nm")]) for r in rows[contact:]]
-        tk = [math.dist([float(r[k]) for k in ("FK_tx_Nm", "FK_ty_Nm", "FK_tz_Nm")],
-                        [float(base[k]) for k in ("FK_tx_Nm", "FK_ty_Nm", "FK_tz_Nm")]) for r in rows[contact:]]
-        label = instance_of.get(os.path.basename(path), os.path.basename(path))
-        ax_s.plot(t, ts, lw=0.8, label=label)
-        ax_k.plot(t, tk, lw=0.8, label=label)
-    ax_s.set_title("contact torque at the wrist sensor (raw)")
-    ax_k.set_title("the same, re-expressed at the keypoint")
-    for ax in (ax_s, ax_k):
-        ax.set_xlabel("time from first contact (s)")
-        ax.grid(alpha=0.3)
-    ax_s.set_ylabel("|torque change| (N·m)")
-    ax_k.legend(fontsize=7, loc="upper right")
+def plot_forces(records, out):
+    """The paper's Fig. 6 from the records' contact profiles: per task (rows), the size of the
+    contact force and torque change since first contact (columns), raw at the wrist and
+    re-expressed at the keypoint, closed-loop trials: the median over trials and the band from the
+    25th to the 75th percentile. A narrow band is a profile alike across instances and grasps."""
+    rs = [r for r in records if r.get("contact_profile") and r["method"] == "closed_loop"]
+    tasks = sorted({r["task"] for r in rs})
+    fig, axes = plt.subplots(len(tasks), 2, figsize=(11, 3.2 * len(tasks)), squeeze=False)
+    for row, task in zip(axes, tasks):
+        cell = [r["contact_profile"] for r in rs if r["task"] == task]
+        for col, (sl, unit, what) in enumerate(((slice(3, 6), "N", "force"), (slice(0, 3), "N·m", "torque"))):
+            ax = row[col]
+            for key, label, colour in (("wrist", "raw, at the wrist sensor", "#d9822b"),
+                                       ("keypoint", "at the keypoint (the agent's input)", "#2a6fdb")):
+                t, med, lo, hi = [], [], [], []
+                for k in range(max(len(p[key]) for p in cell)):
+                    v = [math.sqrt(sum(x * x for x in p[key][k][sl])) for p in cell if len(p[key]) > k]
+                    if len(v) < 3:
+                        continue
+                    a, m, b = quantiles(v, (0.25, 0.5, 0.75))
+                    t.append((k + 1) * PERIOD_S)
+                    med.append(m)
+                    lo.append(a)
+                    hi.append(b)
+                ax.fill_between(t, lo, hi, color=colour, alpha=0.25, lw=0)
+                ax.plot(t, med, color=colour, lw=1.6, label=label)
+            ax.set_title("%s: contact %s change (%d closed-loop trials)" % (task.replace("_", " "), what, len(cell)),
+                         fontsize=9)
+            ax.set_xlabel("time from first contact (s)")
+            ax.set_ylabel("|change| (%s)" % unit)
+            ax.grid(alpha=0.3)
+            if col == 1:
+                ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle("Median and 25-75 % band over trials (instances and grasps); the spread figure is in table.md",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -138,10 +147,8 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     plot_failure_rates(records, os.path.join(a.out, "failure_rates.png"))
     written = ["failure_rates.png"]
-    instance_of = {"%s_%d.csv" % (r["method"], r["trial"]): "%s (%s)" % (r["instance"], r["method"]) for r in records}
-    logs = sorted(p for d in a.dirs for p in glob.glob(os.path.join(d, "logs", "*.csv")))
-    if logs:
-        plot_forces(logs, instance_of, os.path.join(a.out, "forces.png"))
+    if any(r.get("contact_profile") and r["method"] == "closed_loop" for r in records):
+        plot_forces(records, os.path.join(a.out, "forces.png"))
         written.append("forces.png")
     print("plot_results: %s in %s" % (", ".join(written), a.out))
     return 0

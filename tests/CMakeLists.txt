@@ -35,14 +35,14 @@ add_subdirectory(objects)
 
 # The scenario format, the records, the tables (no simulation).
 add_executable(scenario_test scenario/scenario_test.cc scenario/draws_test.cc results/trial_record_test.cc
-  report/tables_test.cc report/compare_test.cc)
+  report/tables_test.cc report/compare_test.cc report/wrench_spread_test.cc)
 target_include_directories(scenario_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scenario_test PRIVATE kpam2_experiment GTest::gtest_main)
 gtest_discover_tests(scenario_test DISCOVERY_TIMEOUT 60)
 
 # The tasks (each task's trial in Bullet, the pick) and the runner.
 add_executable(tasks_test tasks/insertion/peg_hole_task_test.cc tasks/insertion/usb_port_test.cc
-  tasks/lego/lego_block_test.cc tasks/common/pick_test.cc tasks/wiping/wiping_test.cc run/runner_test.cc
+  tasks/lego/lego_block_test.cc tasks/common/pick_test.cc tasks/common/contact_profile_test.cc tasks/wiping/wiping_test.cc run/runner_test.cc
   run/param_sweep_test.cc)
 target_include_directories(tasks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_test PRIVATE kpam2_experiment opencv_videoio GTest::gtest_main)

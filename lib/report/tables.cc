@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "report/wrench_spread.h"
 #include "scenario/json_fields.h"
 
 #include "tasks/registry.h"
@@ -398,6 +399,7 @@ std::string FormatTableMarkdown(const std::vector<TrialRecord>& records) {
   }
   s += PairedTestMarkdown(records, t);
   s += EstimateErrorMarkdown(records, t);
+  s += FormatWrenchSpreadMarkdown(records);
   return s;
 }
 
@@ -456,6 +458,7 @@ void WriteTables(const std::vector<TrialRecord>& records, const std::string& dir
       {"table.csv", FormatTableCsv(records)},
       {"table_instances.csv", FormatInstanceTableCsv(records)},
       {"table.tex", FormatTableLatex(records)},
+      {"table_wrench_spread.csv", FormatWrenchSpreadCsv(records)},
   };
   for (const auto& [name, text] : files) {
     const std::string path = (fs::path(dir) / name).string();

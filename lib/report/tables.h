@@ -87,7 +87,8 @@ std::string FormatTableCsv(const std::vector<TrialRecord>& records);
 std::string FormatInstanceTableCsv(const std::vector<TrialRecord>& records);
 std::string FormatTableLatex(const std::vector<TrialRecord>& records);
 
-// Writes dir/table.md, dir/table.csv, dir/table_instances.csv and dir/table.tex (creates dir).
+// Writes dir/table.md, dir/table.csv, dir/table_instances.csv, dir/table.tex and
+// dir/table_wrench_spread.csv (report/wrench_spread.h; creates dir).
 // Throws std::runtime_error when a file cannot be written.
 void WriteTables(const std::vector<TrialRecord>& records, const std::string& dir);
 

@@ -18,6 +18,7 @@ constexpr int kLengthDecimals = 4;  // mm: 0.1 µm
 constexpr int kAngleDecimals = 4;   // deg
 constexpr int kForceDecimals = 3;   // N
 constexpr int kTimeDecimals = 4;    // s
+constexpr int kProfileDecimals = 4; // N, N·m
 
 struct FailureName {
   Failure failure;
@@ -76,6 +77,25 @@ class LineWriter {
     const double v = unit == Unit::kMm ? si * 1000.0 : unit == Unit::kDeg ? si * (180.0 / 3.14159265358979323846) : si;
     out_ += std::isfinite(v) ? internal::FormatFixed(v, decimals) : "null";
   }
+  // "key":[[a,b,…],…] in SI units.
+  void Rows(const char* key, const std::vector<Vector6>& rows, int decimals) {
+    Key(key);
+    out_ += '[';
+    for (size_t i = 0; i < rows.size(); ++i) {
+      out_ += i ? ",[" : "[";
+      for (int c = 0; c < 6; ++c) {
+        if (c) out_ += ',';
+        out_ += std::isfinite(rows[i][c]) ? internal::FormatFixed(rows[i][c], decimals) : "null";
+      }
+      out_ += ']';
+    }
+    out_ += ']';
+  }
+  // A nested object: {"key":{…}} with the inner writer's pairs.
+  void Object(const char* key, const LineWriter& inner) {
+    Key(key);
+    out_ += inner.out_ + "}";
+  }
   std::string Finish() { return out_ + "}"; }
 
  private:
@@ -121,7 +141,8 @@ const std::vector<std::string> kKeys = {"id",
                                         "peak_penetration_mm",
                                         "penetration_flag",
                                         "sim_time_s",
-                                        "coverage"};
+                                        "coverage",
+                                        "contact_profile"};
 
 // Reads one parsed line; the first problem throws.
 class LineReader {
@@ -167,6 +188,35 @@ class LineReader {
     if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
     if (!v.is_number()) Fail(key, "expected a number or null, got " + internal::Excerpt(v));
     return internal::ToSi(v.get<double>(), unit);
+  }
+  // {"wrist": [[6 numbers], …], "keypoint": [[6 numbers], …]} with as many rows in each.
+  ContactProfile Profile(const std::string& key) const {
+    const Json& v = At(key);
+    if (!v.is_object() || v.size() != 2 || !v.contains("wrist") || !v.contains("keypoint"))
+      Fail(key, "expected {\"wrist\": [...], \"keypoint\": [...]}, got " + internal::Excerpt(v));
+    ContactProfile p;
+    for (const char* part : {"wrist", "keypoint"}) {
+      const Json& rows = v.at(part);
+      auto& out = part[0] == 'w' ? p.wrist : p.keypoint;
+      if (!rows.is_array()) Fail(key, std::string("expected an array of rows at \"") + part + "\"");
+      for (const Json& row : rows) {
+        if (!row.is_array() || row.size() != 6)
+          Fail(key, std::string("expected rows of 6 numbers at \"") + part + "\", got " + internal::Excerpt(row));
+        Vector6 x;
+        for (int c = 0; c < 6; ++c) {
+          if (row[c].is_null()) {
+            x[c] = std::numeric_limits<double>::quiet_NaN();
+          } else if (row[c].is_number()) {
+            x[c] = row[c].get<double>();
+          } else {
+            Fail(key, std::string("expected a number or null in \"") + part + "\", got " + internal::Excerpt(row[c]));
+          }
+        }
+        out.push_back(x);
+      }
+    }
+    if (p.wrist.size() != p.keypoint.size()) Fail(key, "\"wrist\" and \"keypoint\" have different numbers of rows");
+    return p;
   }
 
  private:
@@ -233,6 +283,12 @@ std::string ToJsonLine(const TrialRecord& r) {
   w.Bool("penetration_flag", r.penetration_flag);
   w.Number("sim_time_s", r.sim_time_s, Unit::kSi, kTimeDecimals);
   if (r.coverage) w.Number("coverage", *r.coverage, Unit::kSi, 4);
+  if (!r.contact_profile.wrist.empty()) {
+    LineWriter p;
+    p.Rows("wrist", r.contact_profile.wrist, kProfileDecimals);
+    p.Rows("keypoint", r.contact_profile.keypoint, kProfileDecimals);
+    w.Object("contact_profile", p);
+  }
   return w.Finish();
 }
 
@@ -304,6 +360,7 @@ TrialRecord FromJsonLine(const std::string& line, const std::string& file, int l
   r.penetration_flag = in.Bool("penetration_flag");
   r.sim_time_s = in.Number("sim_time_s", Unit::kSi);
   if (j.contains("coverage")) r.coverage = in.Number("coverage", Unit::kSi);
+  if (j.contains("contact_profile")) r.contact_profile = in.Profile("contact_profile");
   return r;
 }
 

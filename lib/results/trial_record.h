@@ -40,6 +40,21 @@ enum class Failure {
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument
 
+// The contact wrench profile of a trial (the paper's Fig. 6; report/wrench_spread.h): the change
+// since the control step before the first contact (net contact force on the tool side above
+// kContactProfileOnset_N, from the simulation) of the wrist sensor's reading [τ; f] at S in S and
+// of the one the agent got re-expressed at the held keypoint, at K in K. Sample k is the mean over
+// the kContactProfileWindow_s ending (k + 1) · kContactProfilePeriod_s after that step; the
+// samples stop when the trial does. Empty: no contact.
+constexpr double kContactProfileOnset_N = 0.5;
+constexpr double kContactProfilePeriod_s = 0.1;
+constexpr double kContactProfileWindow_s = 0.01;
+constexpr int kContactProfileSamples = 15;
+struct ContactProfile {
+  std::vector<Vector6> wrist;     // ΔF_S_S
+  std::vector<Vector6> keypoint;  // ΔF_K_K (as many as wrist)
+};
+
 struct TrialRecord {
   int trial = 0;                  // index of the draw (shared by all methods)
   std::string id;                 // stable id: "<method>/<trial>"
@@ -76,6 +91,7 @@ struct TrialRecord {
   double sim_time_s = 0;
   // Whiteboard wiping: the fraction of the strip's cells the pad pressed on (written only when set).
   std::optional<double> coverage;
+  ContactProfile contact_profile;  // written only when not empty
 };
 
 // One line of JSON (no trailing newline), keys in a fixed order, numbers with fixed precision.

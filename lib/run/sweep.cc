@@ -307,7 +307,8 @@ PreviousResults PrepareOutputDir(const Scenario& scenario, const Shard& shard, c
 }
 
 void RemoveResults(const std::string& dir) {
-  for (const char* f : {"trials.jsonl", "timing.jsonl", "table.md", "table.csv", "table_instances.csv", "table.tex"})
+  for (const char* f : {"trials.jsonl", "timing.jsonl", "table.md", "table.csv", "table_instances.csv", "table.tex",
+                        "table_wrench_spread.csv"})
     fs::remove(dir + "/" + f);
   fs::remove_all(dir + "/renders");
 }

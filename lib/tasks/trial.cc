@@ -262,6 +262,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
     r.peak_force_N = out.peak_force_N;
     r.peak_penetration_m = out.peak_penetration_m;
     r.sim_time_s += out.sim_time_s;  // after the pick's, if any
+    r.contact_profile = out.contact_profile;
     RecordEstimate(out.estimate, X_GK_true, out.X_GK_used, &r);
     *physics_s = out.physics_wall_s;
   } catch (const std::exception& e) {

@@ -171,7 +171,7 @@ TEST_F(TablesFiles, WritesDeterministicFiles) {
   const auto records = PaperLikeRecords();
   WriteTables(records, Path("out/a"));
   WriteTables(records, Path("out/b"));
-  for (const char* name : {"table.md", "table.csv", "table_instances.csv", "table.tex"}) {
+  for (const char* name : {"table.md", "table.csv", "table_instances.csv", "table.tex", "table_wrench_spread.csv"}) {
     const std::string a = Read(std::string("out/a/") + name);
     EXPECT_FALSE(a.empty()) << name;
     EXPECT_EQ(a, Read(std::string("out/b/") + name)) << name;

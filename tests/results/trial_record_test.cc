@@ -141,6 +141,40 @@ TEST(TrialRecord, CoverageIsWrittenOnlyForWipingAndReadBack) {
   EXPECT_EQ(ToJsonLine(back), line);
 }
 
+TEST(TrialRecord, ContactProfileIsWrittenOnlyWhenThereWasContactAndReadBack) {
+  TrialRecord r = SampleRecord();
+  EXPECT_EQ(ToJsonLine(r).find("contact_profile"), std::string::npos);  // no contact: no key
+  Vector6 a, b;
+  a << 0.1, -0.2, 0.30004, 1, -2, 3.5;
+  b << 0.01, 0.02, -0.03, 1.25, 0, -7;
+  r.contact_profile.wrist = {a, b};
+  r.contact_profile.keypoint = {b, a};
+  const std::string line = ToJsonLine(r);
+  EXPECT_NE(line.find(R"("contact_profile":{"wrist":[[0.1000,-0.2000,0.3000,1.0000,-2.0000,3.5000],)"),
+            std::string::npos)
+      << line;
+  const TrialRecord back = FromJsonLine(line, "t.jsonl", 1);
+  ASSERT_EQ(back.contact_profile.wrist.size(), 2u);
+  ASSERT_EQ(back.contact_profile.keypoint.size(), 2u);
+  EXPECT_NEAR(back.contact_profile.wrist[0][2], 0.3, 1e-12);  // 4 decimals
+  EXPECT_DOUBLE_EQ(back.contact_profile.keypoint[0][5], -7);
+  EXPECT_DOUBLE_EQ(back.contact_profile.keypoint[1][3], 1);
+  EXPECT_EQ(ToJsonLine(back), line);
+  // Malformed profiles name the key.
+  EXPECT_THROW(FromJsonLine(Replace(line, R"({"wrist":[[0.1000,-0.2000,0.3000,1.0000,-2.0000,3.5000],)",
+                                    R"({"wrist":[[0.1000,-0.2000,0.3000,1.0000,-2.0000],)"),
+                            "t.jsonl", 3),
+               InputError);
+  try {
+    FromJsonLine(Replace(line, R"(,[0.0100,0.0200,-0.0300,1.2500,0.0000,-7.0000]],"keypoint")", R"(],"keypoint")"),
+                 "t.jsonl", 3);
+    ADD_FAILURE() << "rows of different counts were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/contact_profile"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("different numbers of rows"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TrialRecord, MalformedLinesNameFileLineAndField) {
   const std::string good = ToJsonLine(SampleRecord());
   ExpectLineError("{\"id\": ", "line 12", "malformed trial record");

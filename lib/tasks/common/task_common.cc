@@ -7,6 +7,7 @@
 #include <deque>
 
 #include "robot/kinematics.h"
+#include "tasks/common/contact_profile.h"
 #include "perception/kinematic_tracker.h"
 #include "sim/robot_io.h"
 
@@ -206,6 +207,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   const double t_start = world.time_s();
   bool contact_seen = false;
   double next_frame_s = 0;
+  ContactProfiler profiler;
   try {
     while (world.time_s() - t_start < c.time_limit_s) {
       SensorReadings r;
@@ -233,6 +235,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
       // What the physics did this step.
       // The net contact force on the tool side (held object and gripper), as the wrist sensor sees it.
       const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
+      profiler.Add(r.time_s, contact_N, r.F_S_S, in.F_K_K);
       window.push_back(contact_N);
       window_sum += contact_N;
       if (window.size() > window_n) {
@@ -279,6 +282,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   }
   out.done = done_at >= 0;
   out.sim_time_s = world.time_s() - t_start;
+  out.contact_profile = profiler.profile();
   return out;
 }
 

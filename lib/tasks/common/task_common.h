@@ -103,6 +103,7 @@ struct ControlLoopResult {
   double sim_time_s = 0;
   double physics_wall_s = 0;
   long steps = 0;
+  ContactProfile contact_profile;
 };
 using AfterStep = std::function<Failure(const sim::World& world)>;
 // `robot`: the arm without the held object (the controller's); `start` from PlaceArmAtStart;
@@ -122,6 +123,7 @@ inline void TakeLoopResult(const ControlLoopResult& run, TrialOutcome* out) {
   out->physics_wall_s = run.physics_wall_s;
   out->steps = run.steps;
   out->sim_time_s = run.sim_time_s;
+  out->contact_profile = run.contact_profile;
 }
 
 }  // namespace kpam2::experiment

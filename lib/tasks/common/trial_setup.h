@@ -80,6 +80,7 @@ struct TrialOutcome {
   double physics_wall_s = 0;
   double trial_wall_s = 0;
   long steps = 0;
+  ContactProfile contact_profile;  // the readings from first contact (scoring only)
 };
 
 }  // namespace kpam2::experiment

@@ -96,6 +96,31 @@ TEST(PegHoleTask, OpenLoopJamsOnAOnePointFiveMillimetreErrorAndClosedLoopRecover
   EXPECT_LT(a.peak_force_N, s.force_limit_N);
 }
 
+// The paper's Fig. 6: a peg slid 1.5 mm over the hole's lip pushes sideways at its tip; at the
+// wrist, 0.1 m and more above it, that lateral force makes a torque the keypoint does not feel.
+TEST(PegHoleTask, TheContactTorqueAtTheKeypointIsSmallerThanAtTheWrist) {
+  const Fixture f;
+  const PegHoleTrialSetup s = f.Setup(0.6, -0.1, -0.5, Offset(0.0015, -0.0005, 1.0 * M_PI / 180));
+  InsertionAgent closed;
+  const PegHoleOutcome a = RunPegHoleTrial(f.robot, s, closed);
+  const ContactProfile& p = a.contact_profile;
+  ASSERT_GE(p.wrist.size(), 10u);  // in contact for a second at least
+  ASSERT_EQ(p.keypoint.size(), p.wrist.size());
+  int pressing = 0;
+  double force_gap = 0;
+  for (size_t k = 0; k < p.wrist.size(); ++k) {
+    // While it presses (over 1 N), the torque at the keypoint is under a quarter of the wrist's.
+    if (Linear(p.wrist[k]).norm() > 1.0) {
+      ++pressing;
+      EXPECT_LT(Angular(p.keypoint[k]).norm(), 0.25 * Angular(p.wrist[k]).norm()) << "sample " << k;
+    }
+    // The force is the same vector in another frame: the same size.
+    force_gap = std::max(force_gap, std::abs(Linear(p.keypoint[k]).norm() - Linear(p.wrist[k]).norm()));
+  }
+  EXPECT_GE(pressing, 5);
+  EXPECT_LT(force_gap, 1e-6);
+}
+
 // Trial closed_loop/10 of the paper scenario (square_10, stepped 0.5 mm chamfer, perceived
 // 0.7 mm and 0.5° off): the lead rim slides across the lip into the opening and the peg goes in.
 // With Bullet's persistent contact points (WorldParams::persistent_contacts) a point left on the
