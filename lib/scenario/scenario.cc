@@ -34,7 +34,7 @@ using internal::Unit;
 const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
-    "force_limit_N", "approach_height_mm", "sim",  "renders", "pose_6dof", "start", "kpam2"};
+    "force_limit_N", "approach_height_mm", "sim", "wrist_sensor", "renders", "pose_6dof", "start", "kpam2"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
 const std::vector<std::string> kMethodsNotYet = {};
 
@@ -59,6 +59,9 @@ const Bounds kGravity{-100, 100};
 const Bounds kLinkSpeed{0, 1000, true};
 const Bounds kMaxPenetrationMm{0, 1000, true};
 const Bounds kDensity{1, 25000};
+const Bounds kForceNoiseN{0, 100};
+const Bounds kTorqueNoiseNm{0, 10};
+const Bounds kCutoffHz{0, 10000};
 constexpr int kMaxTrials = 100000;
 constexpr int kMaxSolverIterations = 1000;
 constexpr int kMaxRenders = 100000;
@@ -422,6 +425,17 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
 }
 
+// The wrist sensor's noise: white Gaussian per axis, then (cutoff_hz > 0) a first-order low-pass
+// (sensing/ft_sensor.h); the keys absent keep the ideal sensor's zeros.
+void ReadWristSensor(FieldReader& r, const Json& root, FtSensorParams* s) {
+  if (!root.contains("wrist_sensor")) return;
+  const Json& j = root.at("wrist_sensor");
+  if (!r.Object(j, "/wrist_sensor", {"force_noise_sigma_N", "torque_noise_sigma_Nm", "cutoff_hz"})) return;
+  r.Number(j, "/wrist_sensor", "force_noise_sigma_N", Unit::kSi, kForceNoiseN, &s->force_noise_sigma_N);
+  r.Number(j, "/wrist_sensor", "torque_noise_sigma_Nm", Unit::kSi, kTorqueNoiseNm, &s->torque_noise_sigma_Nm);
+  r.Number(j, "/wrist_sensor", "cutoff_hz", Unit::kSi, kCutoffHz, &s->cutoff_hz);
+}
+
 Json ParseFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the scenario file");
@@ -512,6 +526,7 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
   r.Number(root, "", "force_limit_N", Unit::kSi, kForceLimitN, &s.force_limit_N);
   r.Number(root, "", "approach_height_mm", Unit::kMm, kApproachHeightMm, &s.approach_height_m);
   ReadSim(r, root, &s.sim);
+  ReadWristSensor(r, root, &s.wrist_sensor);
   r.Integer(root, "", "renders", 0, kMaxRenders, &s.renders);
 
   if (s.hole.chamfer_m >= s.hole.depth_m) {  // MakeHoleFor needs the entry chamfer in [0, depth)

@@ -13,6 +13,7 @@
 #include <memory>
 #include "objects/peg_hole.h"
 #include "perception/camera_params.h"
+#include "sensing/ft_sensor.h"
 #include "sim/world_params.h"
 
 namespace kpam2::experiment {
@@ -143,6 +144,7 @@ struct Scenario {
   double force_limit_N = 40.0;        // mean contact force over 10 ms beyond this: failure
   double approach_height_m = 0.03;    // the trial starts with peg_end this far above hole_top
   sim::WorldParams sim;
+  FtSensorParams wrist_sensor;        // the wrist force/torque sensor's noise and filter (ideal by default)
   int renders = 2;                    // trials (of the first method) whose first/last frame is rendered
 
   // The task's block as its type T; T's defaults when the scenario has none (a Scenario built in

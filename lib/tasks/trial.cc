@@ -243,6 +243,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
   c.time_limit_s = s.time_limit_s;
   c.force_limit_N = s.force_limit_N;
   c.sim = s.sim;
+  c.sensor = s.wrist_sensor;
   c.sensor_seed = d.sensor_seed;
   c.frame_period_s = hook ? frame_period_s : 0;
   std::shared_ptr<TrialLog> log;  // the true_ columns: the held keypoint relative to the fixture's

@@ -268,6 +268,10 @@ const BadCase kBadCases[] = {
     {"time step too large", R"({"sim": {"time_step_s": 0.05}})", "/sim/time_step_s", "[0.0001, 0.01]"},
     {"zero solver iterations", R"({"sim": {"solver_iterations": 0}})", "/sim/solver_iterations", "[1, 1000]"},
     {"gravity with two elements", R"({"sim": {"gravity_mps2": [0, 0]}})", "/sim/gravity_mps2", "three-element"},
+    {"negative wrist sensor noise", R"({"wrist_sensor": {"force_noise_sigma_N": -0.1}})",
+     "/wrist_sensor/force_noise_sigma_N", "[0, 100]"},
+    {"unknown wrist sensor key", R"({"wrist_sensor": {"cutoff": 30}})", "/wrist_sensor/cutoff", "cutoff_hz"},
+    {"wrist sensor not an object", R"({"wrist_sensor": 0.3})", "/wrist_sensor", "object"},
     {"success depth beyond hole depth", R"({"success_depth_mm": 40})", "/success_depth_mm", "at most the hole depth"},
     {"zero success depth", R"({"success_depth_mm": 0})", "/success_depth_mm", "(0, 200] (mm)"},
     {"negative time limit", R"({"time_limit_s": -1})", "/time_limit_s", "(0, 3600]"},
@@ -438,6 +442,9 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.sim.robot_friction, b.sim.robot_friction);
   EXPECT_EQ(a.sim.max_link_speed_mps, b.sim.max_link_speed_mps);
   EXPECT_EQ(a.sim.max_penetration_m, b.sim.max_penetration_m);
+  EXPECT_EQ(a.wrist_sensor.force_noise_sigma_N, b.wrist_sensor.force_noise_sigma_N);
+  EXPECT_EQ(a.wrist_sensor.torque_noise_sigma_Nm, b.wrist_sensor.torque_noise_sigma_Nm);
+  EXPECT_EQ(a.wrist_sensor.cutoff_hz, b.wrist_sensor.cutoff_hz);
   EXPECT_EQ(a.renders, b.renders);
 }
 
@@ -458,6 +465,7 @@ const char* kFullPatch = R"({
     "sim": {"time_step_s": 0.0007, "solver_iterations": 33, "solver_residual_threshold": 1e-10,
             "contact_slop_mm": 0.0033, "contact_erp": 0.33, "gravity_mps2": [0.1, -0.2, -9.79],
             "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3},
+    "wrist_sensor": {"force_noise_sigma_N": 0.31, "torque_noise_sigma_Nm": 0.011, "cutoff_hz": 33},
     "renders": 7})";
 
 TEST_F(ScenarioTest, ResolvedJsonRoundTripsExactly) {
