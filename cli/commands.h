@@ -27,6 +27,7 @@ struct RunOptions {
   std::string render = "keyframes";  // none | keyframes | video
   int render_sample = -1;  // trials of each method rendered (< 0: the scenario's renders)
   double fps = 25;         // video frame rate
+  std::string methods;     // comma-separated: run only these of the scenario's methods; empty: all
 };
 
 // `kpam2 sweep`: a run per point of a parameter sweep (run/param_sweep.h); `run` holds the

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("scenario", run.scenario, "Scenario JSON")->required();
   run_cmd->add_option("--out", run.out_dir, "Output directory (default results/<scenario name>); refused if it holds results, see --resume, --overwrite");
   run_cmd->add_flag("--quiet", run.quiet, "No progress on stderr");
+  run_cmd->add_option("--methods", run.methods,
+                      "Only these of the scenario's methods (comma-separated; their trials draw what a full run's do)");
   run_cmd->add_option("-j,--jobs", run.threads, "Trials in parallel (results identical to -j 1)")->check(CLI::Range(1, 256));
   run_cmd->add_flag("--isolate", run.isolate,
                     "Each trial in a child process (up to -j at a time): a trial that crashes is recorded as 'crash' and the sweep goes on");
@@ -61,6 +63,8 @@ int main(int argc, char** argv) {
                         "Output directory (default results/<scenario name>_sweep); refused if it holds results, see "
                         "--resume, --overwrite");
   sweep_cmd->add_flag("--quiet", sweep.run.quiet, "No progress on stderr");
+  sweep_cmd->add_option("--methods", sweep.run.methods,
+                        "Only these of the scenario's methods at every point (comma-separated)");
   sweep_cmd->add_option("-j,--jobs", sweep.run.threads, "Trials in parallel within a point (results identical to -j 1)")
       ->check(CLI::Range(1, 256));
   sweep_cmd->add_flag("--isolate", sweep.run.isolate, "Each trial in a child process (as for kpam2 run)");

@@ -137,7 +137,8 @@ int RunValidate(const std::string& scenario_path) {
 
 int RunRun(const RunOptions& o) {
   // Everything about the input is checked before anything is written.
-  const experiment::Scenario s = experiment::LoadScenario(o.scenario, ObjectsDir());
+  experiment::Scenario s = experiment::LoadScenario(o.scenario, ObjectsDir());
+  if (!o.methods.empty()) experiment::KeepMethods(o.methods, "--methods", &s);
   experiment::RunOptions ro = BaseRunOptions(o);
   std::string out = o.out_dir;
   if (out.empty()) out = "results/" + s.name + (ro.shard.whole() ? "" : "/shard_" + std::to_string(ro.shard.index));
@@ -183,6 +184,7 @@ int RunSweep(const SweepOptions& o) {
   spec.scenario_path = o.run.scenario;
   for (const std::string& v : o.vary) spec.axes.push_back(experiment::ParseSweepAxis(v));
   spec.mode = o.zip ? experiment::SweepMode::kZip : experiment::SweepMode::kGrid;
+  spec.methods = o.run.methods;
   experiment::RunOptions ro = BaseRunOptions(o.run);
   std::string out = o.run.out_dir;
   if (out.empty()) {

@@ -227,6 +227,7 @@ SweepPlan PlanSweep(const SweepSpec& spec, const std::string& objects_dir, const
   SweepPlan plan;
   plan.spec = spec;
   plan.base = LoadScenario(spec.scenario_path, objects_dir);
+  if (!spec.methods.empty()) KeepMethods(spec.methods, "--methods", &plan.base);
   OrderedJson resolved = OrderedJson::parse(ResolvedScenarioJson(plan.base));
   resolved.erase("kpam2");
 

@@ -24,6 +24,7 @@ struct SweepSpec {
   std::string scenario_path;     // the base scenario file
   std::vector<SweepAxis> axes;   // at least one
   SweepMode mode = SweepMode::kGrid;
+  std::string methods;           // non-empty: only these methods (comma-separated; KeepMethods)
 };
 
 // One point of a sweep.

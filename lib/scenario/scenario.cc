@@ -549,4 +549,26 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
   return s;
 }
 
+
+void KeepMethods(const std::string& names, const std::string& option, Scenario* scenario) {
+  std::vector<std::string> keep;
+  for (size_t begin = 0, comma = 0; comma != std::string::npos; begin = comma + 1) {
+    comma = names.find(',', begin);
+    const std::string name = names.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    if (!name.empty()) keep.push_back(name);
+  }
+  std::vector<std::string> have;
+  for (const MethodSpec& m : scenario->methods) have.push_back(m.name);
+  if (keep.empty()) throw InputError("", option, "expected method names, one or more of: " + Join(have));
+  for (const std::string& k : keep) {
+    if (!Contains(have, k))
+      throw InputError("", option, "the scenario has no method \"" + k + "\"; it has: " + Join(have));
+  }
+  std::vector<MethodSpec> kept;
+  for (const MethodSpec& m : scenario->methods) {
+    if (Contains(keep, m.name)) kept.push_back(m);
+  }
+  scenario->methods = kept;
+}
+
 }  // namespace kpam2::experiment

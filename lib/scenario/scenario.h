@@ -175,6 +175,11 @@ Scenario LoadScenario(const std::string& path, const std::string& objects_dir);
 // paths; it need not exist. Reads no file but the objects' (catalog, meshes, keypoints).
 Scenario LoadScenarioJson(const nlohmann::json& root, const std::string& path, const std::string& objects_dir);
 
+// Keeps only the methods named in `names` (comma-separated, e.g. "open_loop,pose_6dof"), in the
+// scenario's order: a run of the kept methods draws what the whole scenario's would for them (a
+// trial's draws depend on the scenario seed and its index only). An empty list or a name the
+// scenario does not have throws InputError at `option` (e.g. "--methods").
+void KeepMethods(const std::string& names, const std::string& option, Scenario* scenario);
 
 // The scenario with every default filled in, as JSON text (stable key order, units in key names),
 // plus "kpam2": {"version", "git_revision"}. Loading it again gives the same Scenario.

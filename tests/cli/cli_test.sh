@@ -69,6 +69,11 @@ check 0 "run it again" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/b" -
 cmp -s "$tmp/a/trials.jsonl" "$tmp/b/trials.jsonl" && echo "ok: same scenario, byte-identical trials.jsonl" || { echo "FAIL: trials.jsonl differs between runs"; fail=1; }
 check 0 "run it on two threads" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/c" --quiet -j 2
 cmp -s "$tmp/a/trials.jsonl" "$tmp/c/trials.jsonl" && echo "ok: -j 2 gives the same trials.jsonl as -j 1" || { echo "FAIL: -j 2 differs from -j 1"; fail=1; }
+check 0 "run one method only (--methods)" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/m" --quiet --methods open_loop --render none
+cmp -s <(grep '"method":"open_loop"' "$tmp/a/trials.jsonl") "$tmp/m/trials.jsonl" && echo "ok: --methods open_loop gives the full run's open-loop records" || { echo "FAIL: --methods changed the kept method's records"; fail=1; }
+check 2 "--methods with a name the scenario lacks" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/m2" --methods pose_6dof
+expect_in "--methods: the scenario has no method \"pose_6dof\"" "--methods names the missing method"
+[ -e "$tmp/m2" ] && { echo "FAIL: a bad --methods wrote $tmp/m2"; fail=1; }
 check 2 "-j 0 is a usage error" "$kpam2" run "$data/scenarios/tiny.json" --out "$tmp/d" -j 0
 check 0 "the resolved scenario runs" "$kpam2" validate "$tmp/a/scenario.resolved.json"
 check 0 "table rebuilds from trials.jsonl" "$kpam2" table "$tmp/a" "$tmp/b"
