@@ -1,7 +1,8 @@
 // kpam2 report DIR: one self-contained report.html in DIR (no server, no network): the tables
 // (Table I and II form, reasons, paired tests, per instance, keypoint errors), the gallery and the
 // plots when DIR has them, and keyframes of successful and failed trials; for a sweep directory
-// (kpam2 sweep: DIR/sweep.md) the sweep's table over its points and its plots instead. Images are
+// (kpam2 sweep: DIR/sweep.md) the sweep's table over its points and its plots instead; for a
+// directory holding sweeps (results/studies), each sweep's table and plots after the runs'. Images are
 // referenced beside it (paths relative to DIR). A script counts the images that loaded into
 // <body data-images-loaded>, so a headless browser can check the page.
 #include <algorithm>
@@ -99,8 +100,25 @@ std::vector<std::string> RunDirs(const std::string& dir) {
     if (e.is_directory() && fs::exists(e.path() / "trials.jsonl")) out.push_back(e.path().string());
   }
   std::sort(out.begin(), out.end());
-  if (out.empty()) throw InputError(dir, "", "no trials.jsonl here or in a subdirectory (a kpam2 run directory)");
   return out;
+}
+
+// The sweep directories (kpam2 sweep: sweep.md) among the subdirectories of `dir`, sorted.
+std::vector<fs::path> SubSweepDirs(const std::string& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.is_directory() && fs::exists(e.path() / "sweep.md")) out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 // The points of a sweep directory (kpam2 sweep): DIR/points/<point>/ that hold trials.jsonl.
@@ -126,6 +144,10 @@ int RunReport(const std::string& dir) {
   // A sweep (DIR/sweep.md, kpam2 sweep): its points are the runs, and its table the section.
   const bool sweep = fs::exists(fs::path(dir) / "sweep.md");
   const std::vector<std::string> runs = sweep ? SweepPointDirs(dir) : RunDirs(dir);
+  // A directory of studies (results/studies): its runs and, each in a section, its sweeps.
+  const std::vector<fs::path> sweeps = sweep ? std::vector<fs::path>{} : SubSweepDirs(dir);
+  if (runs.empty() && sweeps.empty())
+    throw InputError(dir, "", "no trials.jsonl or sweep.md here or in a subdirectory (a kpam2 run or sweep directory)");
   const std::vector<experiment::TrialRecord> records = experiment::ReadTrials(runs);
   const fs::path root = fs::absolute(dir);
   std::string html =
@@ -144,11 +166,8 @@ int RunReport(const std::string& dir) {
   html += "— " + std::to_string(records.size()) + " trials.</p>\n";
   if (sweep) {
     // The points' records are not pooled into one Table I: each point is its own experiment.
-    std::ifstream in(root / "sweep.md");
-    std::stringstream md;
-    md << in.rdbuf();
-    html += "<section id=\"sweep\">\n" + MarkdownToHtml(md.str()) + "</section>\n";
-  } else {
+    html += "<section id=\"sweep\">\n" + MarkdownToHtml(ReadText(root / "sweep.md")) + "</section>\n";
+  } else if (!runs.empty()) {
     html += MarkdownToHtml(experiment::FormatTableMarkdown(records));
   }
 
@@ -170,6 +189,21 @@ int RunReport(const std::string& dir) {
     html += "<h2>Plots and gallery</h2>\n<div class=\"wide\">\n";
     for (const auto& [src, caption] : wide) html += Figure(src, caption);
     html += "</div>\n";
+  }
+
+  // The sweeps of a studies directory: each one's table and plots.
+  for (const fs::path& s : sweeps) {
+    const std::string rel = fs::relative(fs::absolute(s), root).string();
+    html += "<section class=\"sweep\" id=\"sweep-" + Escape(rel) + "\">\n<h2>Sweep <code>" + Escape(rel) + "</code></h2>\n";
+    html += MarkdownToHtml(ReadText(s / "sweep.md"));
+    std::vector<std::string> plots;
+    for (const auto& e : fs::directory_iterator(s / "plots", ec)) {
+      if (e.path().extension() == ".png") plots.push_back(fs::relative(e.path(), root).string());
+    }
+    std::sort(plots.begin(), plots.end());
+    html += "<div class=\"wide\">\n";
+    for (const auto& f : plots) html += Figure(f, f);
+    html += "</div>\n</section>\n";
   }
 
   // Keyframes: the rendered trials, successes first, then failures.

@@ -50,6 +50,7 @@ add_library(kpam2_scenario STATIC
   scenario/scenario.cc
   scenario/scenario_resolved.cc
   scenario/scenario_start.cc
+  scenario/keep_methods.cc
   scenario/draws.cc
 )
 target_include_directories(kpam2_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -120,8 +120,10 @@ def plot_forces(records, out):
                     hi.append(b)
                 ax.fill_between(t, lo, hi, color=colour, alpha=0.25, lw=0)
                 ax.plot(t, med, color=colour, lw=1.6, label=label)
-            ax.set_title("%s: contact %s change (%d closed-loop trials)" % (task.replace("_", " "), what, len(cell)),
-                         fontsize=9)
+            ax.set_title("%s: contact %s change (%d closed-loop trials)%s" % (
+                task.replace("_", " "), what, len(cell),
+                "\nthe same size raw and at the keypoint: one vector in two frames" if what == "force" else ""),
+                fontsize=9)
             ax.set_xlabel("time from first contact (s)")
             ax.set_ylabel("|change| (%s)" % unit)
             ax.grid(alpha=0.3)

@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """Plots of a kpam2 parameter sweep (kpam2 sweep; matplotlib, Debian's python3-matplotlib).
 
-  python3 scripts/plot_sweep.py DIR [--out PLOTS_DIR]     (default PLOTS_DIR: DIR/plots)
+  python3 scripts/plot_sweep.py DIR [--out PLOTS_DIR] [--reference LABEL=RATE …]
+                                                          (default PLOTS_DIR: DIR/plots)
 
 Reads DIR/sweep.csv and DIR/sweep.json and writes into PLOTS_DIR:
   sweep_<key>.png   for each varied key: the failure rate against the key's values, one line per
                     method (in a grid over several keys, one per method and value of the other
                     keys), with its 95 % Wilson interval as a band. Values that are numbers (or
-                    scale factors xF) are placed by value, others in their order;
+                    scale factors xF) are placed by value, others in their order. For a --zip
+                    sweep one plot, against the first key (the others paired with it). Each
+                    --reference draws a dashed line at a failure rate (e.g. a paper's figure);
   sweep_heatmap.png for a grid over two keys: the failure rate over both, one panel per method,
                     each cell labelled failures/trials.
 """
@@ -51,7 +54,7 @@ def method_order(rows):
     return sorted(seen, key=lambda m: (list(METHODS).index(m) if m in METHODS else len(METHODS), m))
 
 
-def plot_key(rows, manifest, axis, out):
+def plot_key(rows, manifest, axis, out, references=()):
     pointers = [a["pointer"] for a in manifest["vary"]]
     values = manifest["vary"][axis]["values"]
     nums = numeric(values)
@@ -76,11 +79,17 @@ def plot_key(rows, manifest, axis, out):
             colour = COLOURS.get(m)
             ax.plot(xs, ys, STYLES[c % len(STYLES)], marker="o", color=colour, label=label)
             ax.fill_between(xs, lo, hi, color=colour, alpha=0.15, linewidth=0)
+    for label, rate in references:
+        ax.axhline(rate, color="#555555", ls="--", lw=1)
+        ax.text(ax.get_xlim()[0], rate + 0.01, label, fontsize=7, color="#555555", va="bottom")
     if nums is None:
         ax.set_xticks(range(len(values)))
         ax.set_xticklabels(values, rotation=20, ha="right", fontsize=8)
     scale = all(v.startswith("x") for v in values)
-    ax.set_xlabel(pointers[axis] + (" (scale factor of the scenario's value)" if scale else ""))
+    paired = "".join(", with " + pointers[i] for i in range(len(pointers)) if i != axis) \
+        if manifest["mode"] == "zip" else ""
+    ax.set_xlabel(pointers[axis] + (" (scale factor of the scenario's value)" if scale else "") + paired,
+                  fontsize=8 if paired else 10)
     ax.set_ylabel("failure rate")
     ax.set_ylim(-0.02, 1.02)
     ax.set_title("%s: failure rate vs %s (95 %% Wilson bands)" % (manifest["scenario_name"], pointers[axis]),
@@ -125,7 +134,17 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dir")
     ap.add_argument("--out")
+    ap.add_argument("--reference", action="append", default=[], metavar="LABEL=RATE",
+                    help="a dashed line at this failure rate (a fraction), labelled")
     a = ap.parse_args()
+    references = []
+    for r in a.reference:
+        label, _, rate = r.rpartition("=")
+        try:
+            references.append((label, float(rate)))
+        except ValueError:
+            print("plot_sweep: --reference %s: expected LABEL=RATE with RATE a fraction" % r, file=sys.stderr)
+            return 2
     out = a.out or os.path.join(a.dir, "plots")
     try:
         with open(os.path.join(a.dir, "sweep.json")) as f:
@@ -137,9 +156,10 @@ def main():
         return 2
     os.makedirs(out, exist_ok=True)
     written = []
-    for axis, v in enumerate(manifest["vary"]):
+    axes = manifest["vary"][:1] if manifest["mode"] == "zip" else manifest["vary"]
+    for axis, v in enumerate(axes):
         name = "sweep_%s.png" % safe(v["pointer"])
-        plot_key(rows, manifest, axis, os.path.join(out, name))
+        plot_key(rows, manifest, axis, os.path.join(out, name), references)
         written.append(name)
     if manifest["mode"] == "grid" and len(manifest["vary"]) == 2:
         plot_heatmap(rows, manifest, os.path.join(out, "sweep_heatmap.png"))

@@ -1,37 +1,135 @@
 #!/usr/bin/env bash
-# The studies beside the paper's tables (scenarios/studies/*.json) → results/studies/<name>/, and
-# results/studies/SUMMARY.md: per study the pick's outcomes and the detection's errors (median and
-# 95th percentile of peg_keypoint_error_mm / _deg over the trials that got a detection).
-# Usage: scripts/studies.sh [OUT_DIR]
+# The studies beside the paper's tables → results/studies/:
+#  - every scenarios/studies/*.json run (the lying pick, the geometric detector): per study the
+#    pick's outcomes and the detection's errors (scripts/study_summary.py);
+#  - sensitivity sweeps of the paper scenarios (kpam2 sweep; the same draws at every point): each a
+#    directory with sweep.csv, sweep.md and plots/, and a section of SUMMARY.md whose sentence is
+#    made from the numbers (scripts/sweep_summary.py).
+# SUMMARY.md depends only on the results; the wall times go to RUN.md.
+# Usage: scripts/studies.sh [OUT_DIR] [STUDY …]   (STUDY: a sweep's name below; default all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-results/studies}"
+[ $# -gt 0 ] && shift
+only=("$@")
 jobs="${KPAM2_JOBS:-2}"
 scripts/build.sh kpam2
-dirs=()
-for s in scenarios/studies/*.json; do
-  d="$out/$(basename "$s" .json)"
-  echo "studies: $s -> $d"
-  build/kpam2 run "$s" --out "$d" -j "$jobs" --overwrite --quiet >/dev/null
-  dirs+=("$d")
-done
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
-"$py" scripts/study_summary.py "${dirs[@]}" > "$out/SUMMARY.md"
+mkdir -p "$out"
+start=$(date +%s)
+timing=()
 
-# Sensitivity: the paper peg-hole scenario, every method, at four hole clearances (kpam2 sweep).
-echo "studies: peg-hole vs clearance -> $out/peg_hole_clearance"
-build/kpam2 sweep scenarios/paper/peg_hole.json --vary /hole/clearance_mm=0.1,0.2,0.5,1.0 \
-  --out "$out/peg_hole_clearance" -j "$jobs" --overwrite --quiet --render none >/dev/null
-"$py" scripts/plot_sweep.py "$out/peg_hole_clearance" >/dev/null
+wanted() {
+  [ ${#only[@]} -eq 0 ] && return 0
+  local n
+  for n in "${only[@]}"; do [ "$n" = "$1" ] && return 0; done
+  return 1
+}
+
+if [ ${#only[@]} -eq 0 ]; then
+  dirs=()
+  for s in scenarios/studies/*.json; do
+    d="$out/$(basename "$s" .json)"
+    echo "studies: $s -> $d"
+    t0=$(date +%s)
+    build/kpam2 run "$s" --out "$d" -j "$jobs" --overwrite --quiet >/dev/null
+    timing+=("| \`$(basename "$d")\` | $(( $(date +%s) - t0 )) |")
+    dirs+=("$d")
+  done
+  "$py" scripts/study_summary.py "${dirs[@]}" > "$out/SUMMARY.md"
+  sections="$out/SUMMARY.md"
+else
+  sections="$out/SUMMARY.partial.md"
+  : > "$sections"
+fi
+
+# study NAME SCENARIO TITLE ABOUT [SWEEP ARGS…] [-- METHOD=RATE …]: the sweep into $out/NAME, its
+# plots (a dashed line at each paper rate) and its section of SUMMARY.md.
+study() {
+  local name="$1" scenario="$2" title="$3" about="$4"
+  shift 4
+  wanted "$name" || return 0
+  local sweep_args=() refs=() plot_refs=() summary_refs=()
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do sweep_args+=("$1"); shift; done
+  [ "${1:-}" = "--" ] && shift
+  refs=("$@")
+  for r in "${refs[@]}"; do
+    plot_refs+=(--reference "paper, ${r%%=*}=${r#*=}")
+    summary_refs+=(--reference "$r")
+  done
+  echo "studies: $title -> $out/$name"
+  local t0
+  t0=$(date +%s)
+  build/kpam2 sweep "$scenario" "${sweep_args[@]}" --out "$out/$name" -j "$jobs" --overwrite --quiet --render none >/dev/null
+  "$py" scripts/plot_sweep.py "$out/$name" "${plot_refs[@]}" >/dev/null
+  "$py" scripts/sweep_summary.py "$out/$name" --title "$title" --about "$about" "${summary_refs[@]}" >> "$sections"
+  timing+=("| \`$name\` | $(( $(date +%s) - t0 )) |")
+}
+
+study peg_hole_clearance scenarios/paper/peg_hole.json "Peg-hole vs hole clearance" \
+  "The paper peg-hole scenario, every method (110 trials per point), the hole's total clearance from 0.1 to 1 mm; 0.2 mm is the paper's (that point's trials.jsonl is the paper run's)." \
+  --vary /hole/clearance_mm=0.1,0.2,0.5,1.0
+
+study open_loop_vs_detection_noise_peg scenarios/paper/peg_hole.json "Peg-hole open loop vs detection noise" \
+  "The open loop of the paper peg-hole scenario (20 trials per point) with the detection noise σ of both keypoints (position mm and orientation deg per axis, the four paired) from 0 to 2; the scenario uses 1 mm / 1°, the paper reports 95 % open-loop failures." \
+  --methods open_loop --zip \
+  --vary /perception/grasped/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
+  --vary /perception/grasped/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
+  --vary /perception/fixture/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
+  --vary /perception/fixture/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
+  -- open_loop=0.95
+
+study open_loop_vs_detection_noise_lego scenarios/paper/lego_block.json "LEGO open loop vs detection noise" \
+  "The open loop of the paper LEGO scenario (20 trials per point) with the detection noise σ of both keypoints (mm and deg per axis, paired) from 0 to 2; the scenario uses 0.5 mm / 0.5°, the paper reports 35 % open-loop failures." \
+  --methods open_loop --zip \
+  --vary /perception/grasped/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
+  --vary /perception/grasped/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
+  --vary /perception/fixture/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
+  --vary /perception/fixture/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
+  -- open_loop=0.35
+
+for t in wiping peg_hole lego_block usb_port; do
+  study "grasp_scale_$t" "scenarios/paper/$t.json" "$t: every method vs grasp perturbation scale" \
+    "The paper $t scenario, every method, its grasp perturbation ranges (every /grasp range) scaled by 0, 0.5, 1 (the paper's) and 2." \
+    --vary /grasp=x0,x0.5,x1,x2
+done
+
+study lego_force_limit scenarios/paper/lego_block.json "LEGO closed loop vs force limit" \
+  "The closed loop of the paper LEGO scenario (25 trials per point) with the contact force limit (10 ms mean) from 30 to 80 N; the scenario uses 40 N." \
+  --methods closed_loop --vary /force_limit_N=30,40,50,60,80
+
+for t in wiping peg_hole lego_block usb_port; do
+  study "wrist_sensor_noise_$t" "scenarios/paper/$t.json" "$t: closed loop vs wrist sensor noise" \
+    "The closed loop of the paper $t scenario with white noise on the wrist sensor (σ per force axis N, per torque axis N·m, paired) behind a 30 Hz first-order low-pass from the second point on; the first point is the ideal sensor the paper scenarios use." \
+    --methods closed_loop --zip \
+    --vary /wrist_sensor/force_noise_sigma_N=0,0.06,0.3,1 \
+    --vary /wrist_sensor/torque_noise_sigma_Nm=0,0.002,0.01,0.05 \
+    --vary /wrist_sensor/cutoff_hz=0,30,30,30
+done
+
+for t in wiping peg_hole lego_block usb_port; do
+  study "command_delay_$t" "scenarios/paper/$t.json" "$t: closed loop vs command delay" \
+    "The closed loop of the paper $t scenario with the joint torque commands applied 0 (the paper scenarios' ideal), 1, 2 and 5 ms after they were computed (the control period 1 ms); the agents were tuned without a delay." \
+    --methods closed_loop --vary /actuation/command_delay_ms=0,1,2,5
+done
+
+for t in peg_hole lego_block usb_port; do
+  study "solver_iterations_$t" "scenarios/paper/$t.json" "$t: closed loop vs solver iterations" \
+    "The paper $t scenario's closed loop with 10, 20 (the scenarios'), 50 and 100 contact solver iterations per 1 ms step: a convergence check of the contact solve." \
+    --methods closed_loop --vary /sim/solver_iterations=10,20,50,100
+done
+
+if [ ${#only[@]} -gt 0 ]; then
+  echo "studies: sections of ${only[*]} in $sections (SUMMARY.md is made by the full run)"
+fi
 {
+  echo "# How results/studies was made"
   echo
-  echo "## peg_hole_clearance (\`results/studies/peg_hole_clearance\`, \`kpam2 sweep\`)"
+  echo "\`scripts/studies.sh${only[*]:+ ${only[*]}}\` (\`-j $jobs\`) with \`$(build/kpam2 --version | head -n 1)\` on $(nproc) cores, $(( $(date +%s) - start )) s in all."
   echo
-  echo "The paper peg-hole scenario (110 trials per point, the same draws at every point) with the hole's total"
-  echo "clearance at 0.1, 0.2 (the paper's), 0.5 and 1 mm; plot: [sweep_hole_clearance_mm.png](peg_hole_clearance/plots/sweep_hole_clearance_mm.png)."
-  echo "(What it shows is written by hand below the table when the study is re-made.)"
-  echo
-  sed -n '/^|/p' "$out/peg_hole_clearance/sweep.md"
-} >> "$out/SUMMARY.md"
-cat "$out/SUMMARY.md"
+  echo "| study | wall time (s) |"
+  echo "|---|---|"
+  printf '%s\n' "${timing[@]}"
+} > "$out/RUN${only[*]:+.partial}.md"
+cat "$out/RUN${only[*]:+.partial}.md"

@@ -34,7 +34,7 @@ using internal::Unit;
 const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
-    "force_limit_N", "approach_height_mm", "sim", "wrist_sensor", "renders", "pose_6dof", "start", "kpam2"};
+    "force_limit_N", "approach_height_mm", "sim", "wrist_sensor", "actuation", "renders", "pose_6dof", "start", "kpam2"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
 const std::vector<std::string> kMethodsNotYet = {};
 
@@ -62,6 +62,8 @@ const Bounds kDensity{1, 25000};
 const Bounds kForceNoiseN{0, 100};
 const Bounds kTorqueNoiseNm{0, 10};
 const Bounds kCutoffHz{0, 10000};
+const Bounds kControlPeriodMs{0, 100};
+const Bounds kCommandDelayMs{0, 100};
 constexpr int kMaxTrials = 100000;
 constexpr int kMaxSolverIterations = 1000;
 constexpr int kMaxRenders = 100000;
@@ -436,6 +438,32 @@ void ReadWristSensor(FieldReader& r, const Json& root, FtSensorParams* s) {
   r.Number(j, "/wrist_sensor", "cutoff_hz", Unit::kSi, kCutoffHz, &s->cutoff_hz);
 }
 
+// The control period and command delay; each a whole number of the simulator's time steps.
+void ReadActuation(FieldReader& r, const Json& root, double time_step_s, ActuationSpec* a) {
+  if (!root.contains("actuation")) return;
+  const Json& j = root.at("actuation");
+  if (!r.Object(j, "/actuation", {"control_period_ms", "command_delay_ms"})) return;
+  const auto steps = [&](const char* key, double value_s) {
+    const double n = value_s / time_step_s;
+    if (std::abs(n - std::round(n)) > 1e-6)
+      r.Error(Child("/actuation", key), "expected a whole number of the simulator's time steps (" +
+                                             internal::FormatFixed(time_step_s * 1e3, 4) + " ms), got " +
+                                             internal::FormatFixed(value_s * 1e3, 4) + " ms");
+  };
+  // Milliseconds to seconds is the millimetre unit's factor.
+  if (j.contains("control_period_ms") && r.NumberAt(j.at("control_period_ms"), "/actuation/control_period_ms",
+                                                    Unit::kMm, kControlPeriodMs, &a->control_period_s)) {
+    if (a->control_period_s == 0) {
+      r.Error("/actuation/control_period_ms", "expected a period above 0 ms (leave it out for the simulator's time step)");
+    } else {
+      steps("control_period_ms", a->control_period_s);
+    }
+  }
+  if (j.contains("command_delay_ms") && r.NumberAt(j.at("command_delay_ms"), "/actuation/command_delay_ms", Unit::kMm,
+                                                   kCommandDelayMs, &a->command_delay_s))
+    steps("command_delay_ms", a->command_delay_s);
+}
+
 Json ParseFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the scenario file");
@@ -527,6 +555,8 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
   r.Number(root, "", "approach_height_mm", Unit::kMm, kApproachHeightMm, &s.approach_height_m);
   ReadSim(r, root, &s.sim);
   ReadWristSensor(r, root, &s.wrist_sensor);
+  ReadActuation(r, root, s.sim.time_step_s, &s.actuation);
+  if (s.actuation.control_period_s == 0) s.actuation.control_period_s = s.sim.time_step_s;
   r.Integer(root, "", "renders", 0, kMaxRenders, &s.renders);
 
   if (s.hole.chamfer_m >= s.hole.depth_m) {  // MakeHoleFor needs the entry chamfer in [0, depth)
@@ -549,26 +579,5 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
   return s;
 }
 
-
-void KeepMethods(const std::string& names, const std::string& option, Scenario* scenario) {
-  std::vector<std::string> keep;
-  for (size_t begin = 0, comma = 0; comma != std::string::npos; begin = comma + 1) {
-    comma = names.find(',', begin);
-    const std::string name = names.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
-    if (!name.empty()) keep.push_back(name);
-  }
-  std::vector<std::string> have;
-  for (const MethodSpec& m : scenario->methods) have.push_back(m.name);
-  if (keep.empty()) throw InputError("", option, "expected method names, one or more of: " + Join(have));
-  for (const std::string& k : keep) {
-    if (!Contains(have, k))
-      throw InputError("", option, "the scenario has no method \"" + k + "\"; it has: " + Join(have));
-  }
-  std::vector<MethodSpec> kept;
-  for (const MethodSpec& m : scenario->methods) {
-    if (Contains(keep, m.name)) kept.push_back(m);
-  }
-  scenario->methods = kept;
-}
 
 }  // namespace kpam2::experiment

@@ -121,6 +121,15 @@ struct MethodSpec {
   int trials = 0;
 };
 
+// How the controller reaches the joints: the control period (the sensors read, the agent and the
+// torque controller run, and the torques are held for this long) and the delay from a command's
+// computation to its application. Both whole multiples of the simulator's time step; the
+// defaults (one step, no delay) are the ideal actuation the README names.
+struct ActuationSpec {
+  double control_period_s = 0;  // 0: the simulator's time step
+  double command_delay_s = 0;
+};
+
 struct Scenario {
   std::string source;                 // the file it was read from
   std::string name;
@@ -145,6 +154,7 @@ struct Scenario {
   double approach_height_m = 0.03;    // the trial starts with peg_end this far above hole_top
   sim::WorldParams sim;
   FtSensorParams wrist_sensor;        // the wrist force/torque sensor's noise and filter (ideal by default)
+  ActuationSpec actuation;
   int renders = 2;                    // trials (of the first method) whose first/last frame is rendered
 
   // The task's block as its type T; T's defaults when the scenario has none (a Scenario built in

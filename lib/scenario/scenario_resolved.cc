@@ -142,6 +142,10 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   sensor["force_noise_sigma_N"] = s.wrist_sensor.force_noise_sigma_N;
   sensor["torque_noise_sigma_Nm"] = s.wrist_sensor.torque_noise_sigma_Nm;
   sensor["cutoff_hz"] = s.wrist_sensor.cutoff_hz;
+  OJson& actuation = j["actuation"];
+  actuation["control_period_ms"] =  // 0 (a Scenario made in code): the time step
+      FromSi(s.actuation.control_period_s > 0 ? s.actuation.control_period_s : s.sim.time_step_s, Unit::kMm);
+  actuation["command_delay_ms"] = FromSi(s.actuation.command_delay_s, Unit::kMm);
   j["renders"] = s.renders;
   if (with_kpam2_block) {
     j["kpam2"] = OJson{{"version", Version()}, {"git_revision", GitRevision()}, {"source", s.source}};

@@ -244,6 +244,8 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
   c.force_limit_N = s.force_limit_N;
   c.sim = s.sim;
   c.sensor = s.wrist_sensor;
+  c.control_period_s = s.actuation.control_period_s;
+  c.command_delay_s = s.actuation.command_delay_s;
   c.sensor_seed = d.sensor_seed;
   c.frame_period_s = hook ? frame_period_s : 0;
   std::shared_ptr<TrialLog> log;  // the true_ columns: the held keypoint relative to the fixture's

@@ -272,6 +272,12 @@ const BadCase kBadCases[] = {
      "/wrist_sensor/force_noise_sigma_N", "[0, 100]"},
     {"unknown wrist sensor key", R"({"wrist_sensor": {"cutoff": 30}})", "/wrist_sensor/cutoff", "cutoff_hz"},
     {"wrist sensor not an object", R"({"wrist_sensor": 0.3})", "/wrist_sensor", "object"},
+    {"command delay not whole steps", R"({"actuation": {"command_delay_ms": 1.5}})", "/actuation/command_delay_ms",
+     "whole number of the simulator's time steps (1.0000 ms)"},
+    {"control period of zero", R"({"actuation": {"control_period_ms": 0}})", "/actuation/control_period_ms",
+     "above 0 ms"},
+    {"control period too long", R"({"actuation": {"control_period_ms": 250}})", "/actuation/control_period_ms",
+     "[0, 100]"},
     {"success depth beyond hole depth", R"({"success_depth_mm": 40})", "/success_depth_mm", "at most the hole depth"},
     {"zero success depth", R"({"success_depth_mm": 0})", "/success_depth_mm", "(0, 200] (mm)"},
     {"negative time limit", R"({"time_limit_s": -1})", "/time_limit_s", "(0, 3600]"},
@@ -445,6 +451,8 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.wrist_sensor.force_noise_sigma_N, b.wrist_sensor.force_noise_sigma_N);
   EXPECT_EQ(a.wrist_sensor.torque_noise_sigma_Nm, b.wrist_sensor.torque_noise_sigma_Nm);
   EXPECT_EQ(a.wrist_sensor.cutoff_hz, b.wrist_sensor.cutoff_hz);
+  EXPECT_EQ(a.actuation.control_period_s, b.actuation.control_period_s);
+  EXPECT_EQ(a.actuation.command_delay_s, b.actuation.command_delay_s);
   EXPECT_EQ(a.renders, b.renders);
 }
 
@@ -466,6 +474,7 @@ const char* kFullPatch = R"({
             "contact_slop_mm": 0.0033, "contact_erp": 0.33, "gravity_mps2": [0.1, -0.2, -9.79],
             "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3},
     "wrist_sensor": {"force_noise_sigma_N": 0.31, "torque_noise_sigma_Nm": 0.011, "cutoff_hz": 33},
+    "actuation": {"control_period_ms": 2.1, "command_delay_ms": 1.4},
     "renders": 7})";
 
 TEST_F(ScenarioTest, ResolvedJsonRoundTripsExactly) {

@@ -208,34 +208,50 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   bool contact_seen = false;
   double next_frame_s = 0;
   ContactProfiler profiler;
+  // The control period and the command delay in world steps (the scenario checked they are whole).
+  const long period_steps = c.control_period_s > 0 ? std::max(1L, std::lround(c.control_period_s / dt)) : 1;
+  const long delay_steps = std::lround(c.command_delay_s / dt);
+  const double period_s = static_cast<double>(period_steps) * dt;
+  std::deque<std::pair<long, JointCommand>> in_flight;  // (the step it applies from, the command)
+  long step = 0;
+  AgentOutput a;  // the last control step's
   try {
     while (world.time_s() - t_start < c.time_limit_s) {
+      const bool control = step % period_steps == 0;
       SensorReadings r;
-      r.time_s = world.time_s() - t_start;
-      r.robot = sim::MeasureRobotState(world);
-      r.F_S_S = MeasureWrench(c.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
-      const PerceivedKeypoints p = perception.Calc(robot, r);
       AgentInput in;
-      in.time_s = r.time_s;
-      in.dt_s = dt;
-      for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
-      in.F_K_K = p.F_K_K;
-      const AgentOutput a = agent.Step(in);
-      out.last_phase = a.phase;
-      const KeypointCommand cmd_W = ToWorld(fixture.X_WK, a.command_N);
-      RobotState rc = r.robot;
-      rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
-      sim::ApplyJointCommand(world, controller.Calc(controller_model, rc, K, cmd_W, dt), start.q);
+      if (control) {
+        r.time_s = world.time_s() - t_start;
+        r.robot = sim::MeasureRobotState(world);
+        r.F_S_S = MeasureWrench(c.sensor, world.CalcSensorWrench(), period_s, sensor_rng, sensor_state);
+        const PerceivedKeypoints p = perception.Calc(robot, r);
+        in.time_s = r.time_s;
+        in.dt_s = period_s;
+        for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
+        in.F_K_K = p.F_K_K;
+        a = agent.Step(in);
+        out.last_phase = a.phase;
+        const KeypointCommand cmd_W = ToWorld(fixture.X_WK, a.command_N);
+        RobotState rc = r.robot;
+        rc.X_WL = CalcLinkPoses(controller_model, Isometry3::Identity(), rc.q);
+        in_flight.emplace_back(step + delay_steps, controller.Calc(controller_model, rc, K, cmd_W, period_s));
+      }
+      // The command due now; before the first arrives the arm stays held at the start (position mode).
+      if (!in_flight.empty() && in_flight.front().first <= step) {
+        sim::ApplyJointCommand(world, in_flight.front().second, start.q);
+        in_flight.pop_front();
+      }
       const auto step_start = Clock::now();
       world.Step();
       out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
       ++out.steps;
-      if (c.on_step) c.on_step(world, StepRecord{r.time_s, &in, &a, r.F_S_S});
+      ++step;
+      if (control && c.on_step) c.on_step(world, StepRecord{r.time_s, &in, &a, r.F_S_S});
 
       // What the physics did this step.
       // The net contact force on the tool side (held object and gripper), as the wrist sensor sees it.
       const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
-      profiler.Add(r.time_s, contact_N, r.F_S_S, in.F_K_K);
+      if (control) profiler.Add(r.time_s, contact_N, r.F_S_S, in.F_K_K);
       window.push_back(contact_N);
       window_sum += contact_N;
       if (window.size() > window_n) {

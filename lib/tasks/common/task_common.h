@@ -64,7 +64,10 @@ VectorX StartSeed(const RobotModel& robot, const VectorX& q_seed, double finger_
 // controller's model never sees the true object), then the closed loop at the world's time step
 // (paper Fig. 5): wrist sensor → kinematic keypoint tracking (the grasped keypoint and the
 // fixture's, whose perceived pose is the nominal frame N) → re-expressed in N → Agent::Step →
-// back to W → torque controller (eq. 2) → World::Step; then what the physics did: the contact
+// back to W → torque controller (eq. 2) → World::Step — the sensors read and the agent and the
+// controller run every control period (the torques held between), each command applied after the
+// command delay (until the first arrives, the arm is held at the start); then what the physics
+// did, every world step: the contact
 // force on the tool side (10 ms mean) against the force limit, the task's own check `after_step`
 // (returns a failure to stop the trial, kNone to go on), the joint limits, the keyframes
 // ("contact", "frame"). Ends at the time limit, on a failure, or hold_after_done_s after the agent
@@ -76,6 +79,8 @@ struct LoopSettings {
   TorqueControllerParams controller;
   FtSensorParams sensor;
   std::uint64_t sensor_seed = 0;
+  double control_period_s = 0;  // 0: every world step
+  double command_delay_s = 0;   // whole world steps
   double frame_period_s = 0;  // > 0: "frame" keyframes this often
   std::function<void(const sim::World& world, const StepRecord& step)> on_step;
 };
@@ -88,6 +93,8 @@ inline LoopSettings LoopSettingsOf(const TrialCommon& s, double hold_after_done_
   l.controller = s.controller;
   l.sensor = s.sensor;
   l.sensor_seed = s.sensor_seed;
+  l.control_period_s = s.control_period_s;
+  l.command_delay_s = s.command_delay_s;
   l.frame_period_s = s.frame_period_s;
   l.on_step = s.on_step;
   return l;

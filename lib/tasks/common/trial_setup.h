@@ -57,6 +57,8 @@ struct TrialCommon {
   TorqueControllerParams controller;
   FtSensorParams sensor;
   std::uint64_t sensor_seed = 0;
+  double control_period_s = 0;  // the loop's period (0: the world's time step); commands held between
+  double command_delay_s = 0;   // from a command's computation to its application
   // Called after every control step (for logs; nothing flows back into the trial).
   std::function<void(const sim::World& world, const StepRecord& step)> on_step;
   double frame_period_s = 0;  // > 0: the FrameHook gets a "frame" call this often (video)

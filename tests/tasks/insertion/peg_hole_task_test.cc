@@ -121,6 +121,58 @@ TEST(PegHoleTask, TheContactTorqueAtTheKeypointIsSmallerThanAtTheWrist) {
   EXPECT_LT(force_gap, 1e-6);
 }
 
+// Pushes the keypoint up, away from the hole, with 3 N (a keypoint wrench in N).
+class RiseAgent : public Agent {
+ public:
+  AgentOutput Step(const AgentInput&) override {
+    AgentOutput out;
+    out.command_N.type = KeypointCommand::Type::kWrench;
+    out.command_N.F_K_W << 0, 0, 0, 0, 0, 3.0;
+    out.phase = "rise";
+    return out;
+  }
+};
+
+// The time from the loop's start at which the tracked keypoint had moved 0.5 mm, and how many
+// control steps the loop made in its 0.3 s, with this actuation.
+struct Rise {
+  double t_s = -1;
+  int control_steps = 0;
+  double sim_time_s = 0;
+};
+Rise RunWithActuation(double period_s, double delay_s) {
+  const Fixture f;
+  PegHoleTrialSetup s = f.Setup(0.55, 0.05, 0.3, Isometry3::Identity());
+  s.control_period_s = period_s;
+  s.command_delay_s = delay_s;
+  s.time_limit_s = 0.3;
+  Rise m;
+  double z0 = 0;
+  s.on_step = [&](const sim::World&, const StepRecord& step) {
+    const double z = step.input->keypoints_N.front().X_WK.translation().z();
+    if (m.control_steps++ == 0) z0 = z;
+    if (m.t_s < 0 && std::abs(z - z0) > 5e-4) m.t_s = step.t_s;
+  };
+  RiseAgent rise;
+  m.sim_time_s = RunPegHoleTrial(f.robot, s, rise).sim_time_s;
+  return m;
+}
+
+TEST(PegHoleTask, ACommandDelayShiftsTheArmsResponseAndTheControlPeriodSetsTheAgentsRate) {
+  const Rise now = RunWithActuation(0, 0);
+  const Rise delayed = RunWithActuation(0, 0.005);
+  const Rise slow = RunWithActuation(0.004, 0);
+  ASSERT_GT(now.t_s, 0);
+  ASSERT_GT(delayed.t_s, 0);
+  // The arm is held at the start until the first command arrives, 5 ms later: it reaches the
+  // same height about 5 ms later.
+  EXPECT_NEAR(delayed.t_s - now.t_s, 0.005, 0.002);
+  EXPECT_NEAR(now.sim_time_s, 0.3, 1e-9);
+  EXPECT_EQ(now.control_steps, 300);  // 0.3 s at the 1 ms world step
+  EXPECT_NEAR(slow.sim_time_s, 0.3, 1e-9);
+  EXPECT_EQ(slow.control_steps, 75);  // every 4 ms
+}
+
 // Trial closed_loop/10 of the paper scenario (square_10, stepped 0.5 mm chamfer, perceived
 // 0.7 mm and 0.5° off): the lead rim slides across the lip into the opening and the peg goes in.
 // With Bullet's persistent contact points (WorldParams::persistent_contacts) a point left on the
