@@ -138,5 +138,32 @@ html="$tmp/grid/report.html"
 grep -q 'id="sweep"' "$html" && grep -q "Sweep of tiny" "$html" && ok "report.html has the sweep section" ||
   bad "no sweep section in report.html"
 [ "$(grep -o '<img ' "$html" | wc -l)" -eq 3 ] && ok "report.html shows the 3 plots" || bad "report images: $(grep -o '<img ' "$html" | wc -l)"
+# A --zip sweep of one method (--methods): one plot against the first key, a reference line, the
+# study's SUMMARY section made from the numbers.
+check 0 "a zip sweep of the open loop" "$kpam2" sweep "$tiny" --methods open_loop --zip \
+  --vary /perception/grasped/position_sigma_mm=0,2 --vary /perception/fixture/position_sigma_mm=0,2 \
+  --out "$tmp/zip" --render none --quiet
+[ "$(lines "$tmp/zip/sweep.csv")" -eq 3 ] && ok "2 points × 1 method" || bad "zip sweep.csv: $(cat "$tmp/zip/sweep.csv")"
+check 0 "plot_sweep.py on the zip, with a reference" "$py" "$root/scripts/plot_sweep.py" "$tmp/zip" --reference "paper=0.5"
+[ "$(ls "$tmp/zip/plots" | wc -l)" -eq 1 ] && [ -s "$tmp/zip/plots/sweep_perception_grasped_position_sigma_mm.png" ] &&
+  ok "one plot for the zip" || bad "zip plots: $(ls "$tmp/zip/plots")"
+check 0 "sweep_summary.py" "$py" "$root/scripts/sweep_summary.py" "$tmp/zip" --title "tiny zip" --reference open_loop=0.5
+grep -q "open loop fails [0-9]/1 → [0-9]/1" <<<"$out" && ok "the summary's sentence gives the counts" || bad "summary: $out"
+# A directory of studies: each sweep's section and plots in one report, loaded by Chromium.
+mkdir -p "$tmp/studies"
+cp -r "$tmp/grid" "$tmp/zip" "$tmp/studies/"
+check 0 "kpam2 report on a directory of sweeps" "$kpam2" report "$tmp/studies"
+html="$tmp/studies/report.html"
+[ "$(grep -c 'class="sweep"' "$html")" -eq 2 ] && ok "two sweep sections" || bad "sweep sections: $(grep -c 'class="sweep"' "$html")"
+images=$(grep -o '<img ' "$html" | wc -l)
+[ "$images" -eq 4 ] && ok "4 plots (3 of the grid, 1 of the zip)" || bad "studies report images: $images"
+if command -v chromium >/dev/null; then
+  dom=$(timeout 120 chromium --headless --no-sandbox --disable-gpu --no-first-run --disable-extensions \
+    --virtual-time-budget=5000 --dump-dom "file://$html" 2>/dev/null)
+  grep -q "data-images-loaded=\"$images\"" <<<"$dom" && ok "chromium loaded all $images plots" ||
+    bad "chromium loaded $(grep -o 'data-images-loaded="[0-9]*"' <<<"$dom") of $images"
+else
+  bad "chromium is not installed (scripts/setup.sh installs it)"
+fi
 check 2 "plot_sweep.py on a missing directory" "$py" "$root/scripts/plot_sweep.py" "$tmp/nowhere"
 exit $fail
