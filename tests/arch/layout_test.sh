@@ -54,5 +54,9 @@ for st in $streams; do
   [ "$n" = 1 ] || bad "random stream $st is read at $n places in lib/ (one consumer each): $uses"
 done
 
+# Tune apart from evaluation: no test reads a paper scenario (its trials are never pinned).
+hits=$(grep -rln 'scenarios/paper' "$src/tests" --include='*.cc' --include='*.sh' --include='*.py' | grep -v '/arch/layout_test.sh$' || true)
+[ -z "$hits" ] || bad "a test reads scenarios/paper/ (use scenarios/tuning/ or a hand-made setup): $hits"
+
 [ $fail = 0 ] && echo "layout_test: passed ($(echo $ids | wc -w) tasks)"
 exit $fail

@@ -16,6 +16,7 @@
 #include "run/runner.h"
 #include "scenario/scenario.h"
 #include "objects/peg_hole.h"
+#include "objects/peg_params_json.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -173,24 +174,28 @@ TEST(PegHoleTask, ACommandDelayShiftsTheArmsResponseAndTheControlPeriodSetsTheAg
   EXPECT_EQ(slow.control_steps, 75);  // every 4 ms
 }
 
-// Trial closed_loop/10 of the paper scenario (square_10, stepped 0.5 mm chamfer, perceived
-// 0.7 mm and 0.5° off): the lead rim slides across the lip into the opening and the peg goes in.
-// With Bullet's persistent contact points (WorldParams::persistent_contacts) a point left on the
-// lip by the slide kept holding the peg 1.2 mm deep until the time limit.
-TEST(PegHoleTask, PaperTrialTenInsertsAfterSlidingOverTheLip) {
-  const std::string src = KPAM2_SOURCE_DIR;
-  const Scenario scenario = LoadScenario(src + "/scenarios/paper/peg_hole.json", src + "/objects");
-  RunOptions o = QuietRun("kpam2_paper_trial_10");
-  int jobs = 0;
-  for (const MethodSpec& m : scenario.methods) jobs += m.trials;
-  o.shard = Shard{10, jobs};  // job 10 of the method-major list: closed_loop/10
-  const RunResult r = RunScenario(scenario, o);
-  ASSERT_EQ(r.records.size(), 1u);
-  const TrialRecord& t = r.records[0];
-  ASSERT_EQ(t.id, "closed_loop/10");
-  ASSERT_EQ(t.instance, "square_10");
-  EXPECT_TRUE(t.success) << ToString(t.failure) << " depth " << t.final_depth_m;
-  EXPECT_FALSE(t.penetration_flag);
+// A small chamfered peg (the catalog's square_10: 10 mm, a stepped 0.5 mm chamfer) whose hole is
+// perceived 0.7 mm off and 0.5° tilted: the lead rim slides across the lip into the opening and
+// the peg goes in, without tunnelling.
+TEST(PegHoleTask, ASmallChamferedPegSlidesOverTheLipAndGoesIn) {
+  const std::string dir = TestDir("kpam2_peg_hole_task_test");
+  const objects::ObjectInstance peg =
+      objects::MakePeg(objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", "peg_square_10", "pegs"), dir);
+  const objects::ObjectInstance hole = objects::MakeHoleFor(peg, objects::HoleParams{}, dir);
+  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  PegHoleTrialSetup s;
+  s.peg = &peg;
+  s.hole = &hole;
+  s.X_GO = peg.X_OG_nominal.inverse();
+  s.X_GK_est = s.X_GO * peg.keypoints.at("peg_end");
+  s.X_WH.linear() = Eigen::AngleAxisd(-0.4, Vector3::UnitZ()).toRotationMatrix();
+  s.X_WH.translation() = Vector3(0.58, 0.1, objects::HoleParams{}.depth_m + objects::HoleParams{}.base_m);
+  s.X_WH_est = s.X_WH * Offset(0.0005, -0.0005, 0.5 * M_PI / 180);
+  InsertionAgent closed;
+  const PegHoleOutcome a = RunPegHoleTrial(robot, s, closed);
+  EXPECT_TRUE(a.success) << ToString(a.failure) << " depth " << a.final_depth_m << " phase " << a.last_phase;
+  EXPECT_GT(a.final_depth_m, s.success_depth_m);
+  EXPECT_LT(a.peak_penetration_m, 0.5 * s.clearance_m);  // no tunnelling through the lip
 }
 
 // The pose baseline registers the category template to a depth view of the peg in the hand: on

@@ -11,6 +11,8 @@
 #include "run/runner.h"
 #include "scenario/scenario.h"
 #include "sim/world.h"
+#include "agent/insertion_agent.h"
+#include "tasks/insertion/insertion_task.h"
 
 namespace kpam2 {
 namespace {
@@ -83,27 +85,36 @@ TEST(UsbPort, PlugsHaveTheStandardShellWhateverTheHousing) {
   }
 }
 
-// Paper USB trial closed_loop/2 (usb_keyring_tee): every probe's slide runs away, and the agent
-// goes back to where its first slide stopped. (It went to the identity pose of the nominal frame
-// — the plug upside down — and swung the arm into a force-limit stop 65 mm above the port.)
-TEST(UsbPort, PaperTrialTwoStaysAtThePortWhenEveryProbeRunsAway) {
-  const std::string src = KPAM2_SOURCE_DIR;
-  const experiment::Scenario scenario = experiment::LoadScenario(src + "/scenarios/paper/usb_port.json", src + "/objects");
-  experiment::RunOptions o;
-  o.out_dir = TestDir("kpam2_usb_trial_2");
-  o.progress = false;
-  o.existing = experiment::ExistingResults::kOverwrite;
-  o.render = experiment::RenderMode::kNone;
-  int jobs = 0;
-  for (const auto& m : scenario.methods) jobs += m.trials;
-  o.shard = experiment::Shard{2, jobs};  // job 2 of the method-major list: closed_loop/2
-  const experiment::RunResult r = experiment::RunScenario(scenario, o);
-  ASSERT_EQ(r.records.size(), 1u);
-  const experiment::TrialRecord& t = r.records[0];
-  ASSERT_EQ(t.id, "closed_loop/2");
-  EXPECT_NE(t.failure, experiment::Failure::kForceLimit) << t.failure_detail;
-  EXPECT_GT(t.final_depth_m, -0.005);  // still at the port's face, not swung away
-  EXPECT_LT(t.peak_force_N, 20.0);
+// A keyring drive with a tee housing, its port perceived 1 mm off and 1° tilted (five times the
+// clearance): the closed loop probes, stays at the port's face, and never presses the arm into a
+// force-limit stop. (An earlier agent, when every probe's slide ran away, went to the nominal
+// frame's identity pose — the plug upside down — and swung the arm into a stop above the port.)
+TEST(UsbPort, TheClosedLoopStaysAtThePortWhenThePortIsPerceivedOff) {
+  const std::string dir = TestDir("kpam2_usb_port_test");
+  const objects::ObjectInstance plug = objects::MakePeg(
+      objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", "usb_keyring_tee", "usb"), dir);
+  objects::HoleParams hp;
+  hp.depth_m = 0.014;
+  const objects::ObjectInstance port = objects::MakeHoleFor(plug, hp, dir);
+  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  experiment::PegHoleTrialSetup s;
+  s.peg = &plug;
+  s.hole = &port;
+  s.X_GO = plug.X_OG_nominal.inverse();
+  s.X_GK_est = s.X_GO * plug.keypoints.at("peg_end");
+  s.X_WH.linear() = Eigen::AngleAxisd(0.5, Vector3::UnitZ()).toRotationMatrix();
+  s.X_WH.translation() = Vector3(0.56, -0.12, hp.depth_m + hp.base_m);
+  Isometry3 error = Isometry3::Identity();
+  error.translation() = Vector3(-0.0008, 0.0006, 0);
+  error.linear() = Eigen::AngleAxisd(1.0 * M_PI / 180, Vector3::UnitX()).toRotationMatrix();
+  s.X_WH_est = s.X_WH * error;
+  s.success_depth_m = 0.008;
+  s.clearance_m = 0.0002;
+  InsertionAgent closed;
+  const experiment::PegHoleOutcome a = experiment::RunPegHoleTrial(robot, s, closed);
+  EXPECT_NE(a.failure, experiment::Failure::kForceLimit) << a.detail;
+  EXPECT_GT(a.final_depth_m, -0.005) << experiment::ToString(a.failure);  // at the port's face or in it
+  EXPECT_LT(a.peak_force_N, 20.0);
 }
 
 }  // namespace
