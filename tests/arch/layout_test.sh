@@ -58,5 +58,28 @@ done
 hits=$(grep -rln 'scenarios/paper' "$src/tests" --include='*.cc' --include='*.sh' --include='*.py' | grep -v '/arch/layout_test.sh$' || true)
 [ -z "$hits" ] || bad "a test reads scenarios/paper/ (use scenarios/tuning/ or a hand-made setup): $hits"
 
+# Every task has a tuning scenario: its own seed, and only instances marked tuned_on.
+tuning=$(python3 - "$src" <<'PY'
+import glob, json, os, sys
+src = sys.argv[1]
+paper = {}
+for f in glob.glob(os.path.join(src, "scenarios/paper/*.json")):
+    j = json.load(open(f))
+    paper.setdefault(j["task"], set()).add(j["seed"])
+tuned = {}
+for f in sorted(glob.glob(os.path.join(src, "scenarios/tuning/*.json"))):
+    j = json.load(open(f))
+    tuned[j["task"]] = f
+    if j["seed"] in paper.get(j["task"], set()):
+        print(f"{f}: the seed of a paper scenario")
+    for i in j["instances"]:
+        if not i.get("tuned_on"):
+            print(f"{f}: instance {i.get('name')} is not marked tuned_on")
+for task in sorted(set(paper) - set(tuned)):
+    print(f"task {task} has no scenarios/tuning/ scenario")
+PY
+)
+[ -z "$tuning" ] || bad "tuning scenarios: $tuning"
+
 [ $fail = 0 ] && echo "layout_test: passed ($(echo $ids | wc -w) tasks)"
 exit $fail
