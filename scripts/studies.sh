@@ -5,12 +5,13 @@
 #  - sensitivity sweeps of the paper scenarios (kpam2 sweep; the same draws at every point): each a
 #    directory with sweep.csv, sweep.md and plots/, and a section of SUMMARY.md whose sentence is
 #    made from the numbers (scripts/sweep_summary.py).
-# SUMMARY.md depends only on the results; the wall times go to RUN.md.
-# Usage: scripts/studies.sh [OUT_DIR] [STUDY …]   (STUDY: a sweep's name below; default all)
+# SUMMARY.md depends only on the results (it is rebuilt from every study directory present); the
+# wall times go to RUN.md.
+# Usage: scripts/studies.sh [--out DIR] [STUDY …]   (STUDY: a run's or a sweep's name; default all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out="${1:-results/studies}"
-[ $# -gt 0 ] && shift
+out=results/studies
+if [ "${1:-}" = "--out" ]; then out="$2"; shift 2; fi
 only=("$@")
 jobs="${KPAM2_JOBS:-2}"
 scripts/build.sh kpam2
@@ -19,6 +20,7 @@ py=/usr/bin/python3
 mkdir -p "$out"
 start=$(date +%s)
 timing=()
+sections=()  # per sweep study: name, title, about, references (tab-separated)
 
 wanted() {
   [ ${#only[@]} -eq 0 ] && return 0
@@ -27,43 +29,34 @@ wanted() {
   return 1
 }
 
-if [ ${#only[@]} -eq 0 ]; then
-  dirs=()
-  for s in scenarios/studies/*.json; do
-    d="$out/$(basename "$s" .json)"
-    echo "studies: $s -> $d"
-    t0=$(date +%s)
-    build/kpam2 run "$s" --out "$d" -j "$jobs" --overwrite --quiet >/dev/null
-    timing+=("| \`$(basename "$d")\` | $(( $(date +%s) - t0 )) |")
-    dirs+=("$d")
-  done
-  "$py" scripts/study_summary.py "${dirs[@]}" > "$out/SUMMARY.md"
-  sections="$out/SUMMARY.md"
-else
-  sections="$out/SUMMARY.partial.md"
-  : > "$sections"
-fi
+runs=()
+for s in scenarios/studies/*.json; do
+  name=$(basename "$s" .json)
+  runs+=("$out/$name")
+  wanted "$name" || continue
+  echo "studies: $s -> $out/$name"
+  t0=$(date +%s)
+  build/kpam2 run "$s" --out "$out/$name" -j "$jobs" --overwrite --quiet >/dev/null
+  timing+=("| \`$name\` | $(( $(date +%s) - t0 )) |")
+done
 
 # study NAME SCENARIO TITLE ABOUT [SWEEP ARGS…] [-- METHOD=RATE …]: the sweep into $out/NAME, its
-# plots (a dashed line at each paper rate) and its section of SUMMARY.md.
+# plots (a dashed line at each paper rate); its section of SUMMARY.md is written at the end.
 study() {
   local name="$1" scenario="$2" title="$3" about="$4"
   shift 4
-  wanted "$name" || return 0
-  local sweep_args=() refs=() plot_refs=() summary_refs=()
+  local sweep_args=() refs=() plot_refs=()
   while [ $# -gt 0 ] && [ "$1" != "--" ]; do sweep_args+=("$1"); shift; done
   [ "${1:-}" = "--" ] && shift
   refs=("$@")
-  for r in "${refs[@]}"; do
-    plot_refs+=(--reference "paper, ${r%%=*}=${r#*=}")
-    summary_refs+=(--reference "$r")
-  done
+  sections+=("$name"$'\t'"$title"$'\t'"$about"$'\t'"${refs[*]}")
+  wanted "$name" || return 0
+  for r in "${refs[@]}"; do plot_refs+=(--reference "paper, ${r%%=*}=${r#*=}"); done
   echo "studies: $title -> $out/$name"
   local t0
   t0=$(date +%s)
   build/kpam2 sweep "$scenario" "${sweep_args[@]}" --out "$out/$name" -j "$jobs" --overwrite --quiet --render none >/dev/null
   "$py" scripts/plot_sweep.py "$out/$name" "${plot_refs[@]}" >/dev/null
-  "$py" scripts/sweep_summary.py "$out/$name" --title "$title" --about "$about" "${summary_refs[@]}" >> "$sections"
   timing+=("| \`$name\` | $(( $(date +%s) - t0 )) |")
 }
 
@@ -71,23 +64,17 @@ study peg_hole_clearance scenarios/paper/peg_hole.json "Peg-hole vs hole clearan
   "The paper peg-hole scenario, every method (110 trials per point), the hole's total clearance from 0.1 to 1 mm; 0.2 mm is the paper's (that point's trials.jsonl is the paper run's)." \
   --vary /hole/clearance_mm=0.1,0.2,0.5,1.0
 
-study open_loop_vs_detection_noise_peg scenarios/paper/peg_hole.json "Peg-hole open loop vs detection noise" \
-  "The open loop of the paper peg-hole scenario (20 trials per point) with the detection noise σ of both keypoints (position mm and orientation deg per axis, the four paired) from 0 to 2; the scenario uses 1 mm / 1°, the paper reports 95 % open-loop failures." \
-  --methods open_loop --zip \
-  --vary /perception/grasped/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
-  --vary /perception/grasped/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
-  --vary /perception/fixture/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
-  --vary /perception/fixture/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
-  -- open_loop=0.95
-
-study open_loop_vs_detection_noise_lego scenarios/paper/lego_block.json "LEGO open loop vs detection noise" \
-  "The open loop of the paper LEGO scenario (20 trials per point) with the detection noise σ of both keypoints (mm and deg per axis, paired) from 0 to 2; the scenario uses 0.5 mm / 0.5°, the paper reports 35 % open-loop failures." \
-  --methods open_loop --zip \
-  --vary /perception/grasped/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
-  --vary /perception/grasped/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
-  --vary /perception/fixture/position_sigma_mm=0,0.25,0.5,1,1.5,2 \
-  --vary /perception/fixture/orientation_sigma_deg=0,0.25,0.5,1,1.5,2 \
-  -- open_loop=0.35
+# Open loop vs detection noise: task, the paper's open-loop failure rate, the scenario's σ.
+for spec in "peg_hole peg 0.95 1" "lego_block lego 0.35 0.5"; do
+  read -r t short rate sigma <<<"$spec"
+  sigmas=0,0.25,0.5,1,1.5,2
+  study "open_loop_vs_detection_noise_$short" "scenarios/paper/$t.json" "$t open loop vs detection noise" \
+    "The open loop of the paper $t scenario (20 trials per point) with the detection noise σ of both keypoints (position mm and orientation deg per axis, the four paired) from 0 to 2; the scenario uses $sigma mm / $sigma°, the paper reports $(awk "BEGIN{print 100*$rate}") % open-loop failures." \
+    --methods open_loop --zip \
+    --vary /perception/grasped/position_sigma_mm=$sigmas --vary /perception/grasped/orientation_sigma_deg=$sigmas \
+    --vary /perception/fixture/position_sigma_mm=$sigmas --vary /perception/fixture/orientation_sigma_deg=$sigmas \
+    -- "open_loop=$rate"
+done
 
 for t in wiping peg_hole lego_block usb_port; do
   study "grasp_scale_$t" "scenarios/paper/$t.json" "$t: every method vs grasp perturbation scale" \
@@ -114,15 +101,31 @@ for t in wiping peg_hole lego_block usb_port; do
     --methods closed_loop --vary /actuation/command_delay_ms=0,1,2,5
 done
 
+# The contact solve's convergence (closed loop, the insertion tasks): iterations, contact
+# persistence, the time step (the control period kept at 1 ms).
 for t in peg_hole lego_block usb_port; do
   study "solver_iterations_$t" "scenarios/paper/$t.json" "$t: closed loop vs solver iterations" \
     "The paper $t scenario's closed loop with 10, 20 (the scenarios'), 50 and 100 contact solver iterations per 1 ms step: a convergence check of the contact solve." \
     --methods closed_loop --vary /sim/solver_iterations=10,20,50,100
+  study "contact_settings_$t" "scenarios/paper/$t.json" "$t: closed loop vs contact persistence and time step" \
+    "The paper $t scenario's closed loop with Bullet's persistent contact points off (the scenarios') and on, each at a 1 ms and a 0.5 ms world step (the controller's period 1 ms throughout)." \
+    --methods closed_loop \
+    --vary /sim/persistent_contacts=false,true --vary /sim/time_step_s=0.001,0.0005
 done
 
-if [ ${#only[@]} -gt 0 ]; then
-  echo "studies: sections of ${only[*]} in $sections (SUMMARY.md is made by the full run)"
-fi
+# SUMMARY.md from every study present (a partial run keeps the others' sections).
+{
+  present=()
+  for d in "${runs[@]}"; do [ -s "$d/trials.jsonl" ] && present+=("$d"); done
+  if [ ${#present[@]} -gt 0 ]; then "$py" scripts/study_summary.py "${present[@]}"; else echo "# Studies beside the paper's tables"; fi
+  for entry in "${sections[@]}"; do
+    IFS=$'\t' read -r name title about refs <<<"$entry"
+    [ -s "$out/$name/sweep.csv" ] || continue
+    args=()
+    for r in $refs; do args+=(--reference "$r"); done
+    "$py" scripts/sweep_summary.py "$out/$name" --title "$title" --about "$about" "${args[@]}"
+  done
+} > "$out/SUMMARY.md"
 {
   echo "# How results/studies was made"
   echo

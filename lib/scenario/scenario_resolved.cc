@@ -138,6 +138,7 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   sim["robot_friction"] = s.sim.robot_friction;
   sim["max_link_speed_mps"] = s.sim.max_link_speed_mps;
   sim["max_penetration_mm"] = FromSi(s.sim.max_penetration_m, Unit::kMm);
+  sim["persistent_contacts"] = s.sim.persistent_contacts;
   OJson& sensor = j["wrist_sensor"];
   sensor["force_noise_sigma_N"] = s.wrist_sensor.force_noise_sigma_N;
   sensor["torque_noise_sigma_Nm"] = s.wrist_sensor.torque_noise_sigma_Nm;

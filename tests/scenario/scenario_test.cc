@@ -267,6 +267,7 @@ const BadCase kBadCases[] = {
     {"zero clearance", R"({"hole": {"clearance_mm": 0}})", "/hole/clearance_mm", "(0, 10] (mm)"},
     {"time step too large", R"({"sim": {"time_step_s": 0.05}})", "/sim/time_step_s", "[0.0001, 0.01]"},
     {"zero solver iterations", R"({"sim": {"solver_iterations": 0}})", "/sim/solver_iterations", "[1, 1000]"},
+    {"persistent contacts not a bool", R"({"sim": {"persistent_contacts": 1}})", "/sim/persistent_contacts", "true or false"},
     {"gravity with two elements", R"({"sim": {"gravity_mps2": [0, 0]}})", "/sim/gravity_mps2", "three-element"},
     {"negative wrist sensor noise", R"({"wrist_sensor": {"force_noise_sigma_N": -0.1}})",
      "/wrist_sensor/force_noise_sigma_N", "[0, 100]"},
@@ -448,6 +449,7 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.sim.robot_friction, b.sim.robot_friction);
   EXPECT_EQ(a.sim.max_link_speed_mps, b.sim.max_link_speed_mps);
   EXPECT_EQ(a.sim.max_penetration_m, b.sim.max_penetration_m);
+  EXPECT_EQ(a.sim.persistent_contacts, b.sim.persistent_contacts);
   EXPECT_EQ(a.wrist_sensor.force_noise_sigma_N, b.wrist_sensor.force_noise_sigma_N);
   EXPECT_EQ(a.wrist_sensor.torque_noise_sigma_Nm, b.wrist_sensor.torque_noise_sigma_Nm);
   EXPECT_EQ(a.wrist_sensor.cutoff_hz, b.wrist_sensor.cutoff_hz);
@@ -472,7 +474,8 @@ const char* kFullPatch = R"({
     "time_limit_s": 17.3, "success_depth_mm": 13.7, "force_limit_N": 33.3, "approach_height_mm": 27.1,
     "sim": {"time_step_s": 0.0007, "solver_iterations": 33, "solver_residual_threshold": 1e-10,
             "contact_slop_mm": 0.0033, "contact_erp": 0.33, "gravity_mps2": [0.1, -0.2, -9.79],
-            "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3},
+            "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3,
+            "persistent_contacts": true},
     "wrist_sensor": {"force_noise_sigma_N": 0.31, "torque_noise_sigma_Nm": 0.011, "cutoff_hz": 33},
     "actuation": {"control_period_ms": 2.1, "command_delay_ms": 1.4},
     "renders": 7})";
