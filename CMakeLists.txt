@@ -36,6 +36,9 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
+# tinyxml (urdfdom's own XML parser, libtinyxml-dev): the URDF's <transmission> elements, which
+# urdfdom does not read.
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)
 find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -8,6 +8,7 @@ add_library(kpam2_core STATIC
   common/error.cc
   common/random.cc
   robot/robot_model.cc
+  robot/urdf_transmissions.cc
   robot/kinematics.cc
   sensing/wrench.cc
   sensing/ft_sensor.cc
@@ -21,7 +22,7 @@ add_library(kpam2_core STATIC
   agent/wiping_agent.cc
 )
 target_include_directories(kpam2_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
+target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY})
 target_compile_definitions(kpam2_core PUBLIC KPAM2_SOURCE_DIR="${KPAM2_SOURCE_DIR}")
 
 add_library(kpam2_sim STATIC

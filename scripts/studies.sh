@@ -101,6 +101,12 @@ for t in wiping peg_hole lego_block usb_port; do
     --methods closed_loop --vary /actuation/command_delay_ms=0,1,2,5
 done
 
+for t in wiping peg_hole lego_block usb_port; do
+  study "reflected_inertia_$t" "scenarios/paper/$t.json" "$t: closed loop vs reflected joint inertia" \
+    "The closed loop of the paper $t scenario with the fraction 0 (the paper scenarios' featherweight arm), 0.03, 0.1, 0.3 and 1 of the URDF's reflected rotor inertia (3.38 kg·m² per joint at 1) on every arm joint; the agents were tuned without it." \
+    --methods closed_loop --vary /sim/reflected_inertia_scale=0,0.03,0.1,0.3,1
+done
+
 # The contact solve's convergence (closed loop, the insertion tasks): iterations, contact
 # persistence, the time step (the control period kept at 1 ms).
 for t in peg_hole lego_block usb_port; do

@@ -10,6 +10,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "common/error.h"
+#include "robot/urdf_transmissions.h"
 
 namespace kpam2 {
 namespace {
@@ -179,6 +180,17 @@ RobotModel RobotModel::LoadUrdf(const std::string& path) {
     index[link.name] = static_cast<int>(model.links_.size());
     model.links_.push_back(std::move(link));
     for (const auto& child : ul->child_links) queue.push_back(child);
+  }
+  for (const auto& [joint, armature] : internal::ReadReflectedInertia(path, xml)) {
+    bool found = false;
+    for (Link& l : model.links_) {
+      if (l.joint_name != joint) continue;
+      if (l.joint_type == JointType::kFixed)
+        throw InputError(path, "/robot/transmission", "a rotor inertia on the fixed joint '" + joint + "'");
+      l.armature = armature;
+      found = true;
+    }
+    if (!found) throw InputError(path, "/robot/transmission", "a rotor inertia on the unknown joint '" + joint + "'");
   }
   return model;
 }

@@ -43,6 +43,10 @@ struct Link {
   double q_lower = 0, q_upper = 0;         // position limits (rad or m)
   double v_max = 0;                        // velocity limit (rad/s or m/s)
   double effort_max = 0;                   // torque/force limit (N·m or N)
+  // Reflected rotor inertia (armature) of the joint's actuator, kg·m² (kg for prismatic): it acts
+  // on this joint's own acceleration only (rotor_inertia · gear_ratio², from the URDF's
+  // <transmission>, robot/urdf_transmissions.h). 0: none.
+  double armature = 0;
   int q_index = -1;                        // index into q of the joint; -1 when fixed
   SpatialInertia inertia;
   std::vector<Geometry> collision;

@@ -62,6 +62,7 @@ const Bounds kDensity{1, 25000};
 const Bounds kForceNoiseN{0, 100};
 const Bounds kTorqueNoiseNm{0, 10};
 const Bounds kCutoffHz{0, 10000};
+const Bounds kInertiaScale{0, 10};
 const Bounds kControlPeriodMs{0, 100};
 const Bounds kCommandDelayMs{0, 100};
 constexpr int kMaxTrials = 100000;
@@ -402,7 +403,8 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   const Json& j = root.at("sim");
   if (!r.Object(j, "/sim",
                 {"time_step_s", "solver_iterations", "solver_residual_threshold", "contact_slop_mm", "contact_erp",
-                 "gravity_mps2", "robot_friction", "max_link_speed_mps", "max_penetration_mm", "persistent_contacts"})) {
+                 "gravity_mps2", "robot_friction", "max_link_speed_mps", "max_penetration_mm", "persistent_contacts",
+                 "reflected_inertia_scale"})) {
     return;
   }
   r.Number(j, "/sim", "time_step_s", Unit::kSi, kTimeStepS, &s->time_step_s);
@@ -426,6 +428,7 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   r.Number(j, "/sim", "max_link_speed_mps", Unit::kSi, kLinkSpeed, &s->max_link_speed_mps);
   r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
   r.Bool(j, "/sim", "persistent_contacts", &s->persistent_contacts);
+  r.Number(j, "/sim", "reflected_inertia_scale", Unit::kSi, kInertiaScale, &s->reflected_inertia_scale);
 }
 
 // The wrist sensor's noise: white Gaussian per axis, then (cutoff_hz > 0) a first-order low-pass

@@ -89,7 +89,7 @@ void BulletMass(const Link& link, double* mass, Vector3* moments, Isometry3* X_L
 }
 }  // namespace
 
-BuiltMultiBody BuildMultiBody(const RobotModel& model, const Isometry3& X_WB) {
+BuiltMultiBody BuildMultiBody(const RobotModel& model, const Isometry3& X_WB, double armature_scale) {
   const auto& links = model.links();
   BuiltMultiBody out;
   out.bt_link.assign(links.size(), -2);
@@ -108,11 +108,18 @@ BuiltMultiBody BuildMultiBody(const RobotModel& model, const Isometry3& X_WB) {
   out.bt_link[0] = -1;
   for (size_t k = 0; k < included.size(); ++k) out.bt_link[included[k]] = static_cast<int>(k);
   out.model_link = included;
+  std::vector<std::pair<int, double>> rotor_of;  // (Bullet link of the joint, reflected inertia)
+  for (size_t k = 0; k < included.size(); ++k) {
+    const Link& l = links[included[k]];
+    const double A = armature_scale * l.armature;
+    if (l.joint_type != JointType::kFixed && A > 0) rotor_of.emplace_back(static_cast<int>(k), A);
+  }
 
   double base_mass;
   Vector3 base_moments;
   BulletMass(links[0], &base_mass, &base_moments, &out.X_LI[0]);
-  out.body = std::make_unique<btMultiBody>(static_cast<int>(included.size()), base_mass, ToBt(base_moments),
+  out.body = std::make_unique<btMultiBody>(static_cast<int>(included.size() + rotor_of.size()), base_mass,
+                                           ToBt(base_moments),
                                            /*fixedBase=*/true, /*canSleep=*/false);
   out.body->setBaseWorldTransform(ToBt(X_WB * out.X_LI[0]));
   for (size_t k = 0; k < included.size(); ++k) {
@@ -147,6 +154,21 @@ BuiltMultiBody BuildMultiBody(const RobotModel& model, const Isometry3& X_WB) {
     out.has_geometry[li] = !l.collision.empty();
   }
   out.has_geometry[0] = !links[0].collision.empty();
+  // The rotors: on the base, at its centre of mass, about its z (a fixed axis: the base does not
+  // move), a token mass and the reflected inertia about every axis (only the spin axis counts).
+  for (size_t r = 0; r < rotor_of.size(); ++r) {
+    const int k = static_cast<int>(included.size() + r);
+    const double A = rotor_of[r].second;
+    const Link& joint_link = links[included[rotor_of[r].first]];
+    if (joint_link.joint_type == JointType::kRevolute) {
+      out.body->setupRevolute(k, 1e-4, btVector3(A, A, A), -1, btQuaternion::getIdentity(), btVector3(0, 0, 1),
+                              btVector3(0, 0, 0), btVector3(0, 0, 0), /*disableParentCollision=*/true);
+    } else {  // a prismatic joint's "rotor" is a slider of mass A
+      out.body->setupPrismatic(k, A, btVector3(1e-9, 1e-9, 1e-9), -1, btQuaternion::getIdentity(), btVector3(0, 0, 1),
+                               btVector3(0, 0, 0), btVector3(0, 0, 0), /*disableParentCollision=*/true);
+    }
+    out.rotors.emplace_back(rotor_of[r].first, k);
+  }
   out.body->finalizeMultiDof();
   out.body->setLinearDamping(0);
   out.body->setAngularDamping(0);

@@ -36,8 +36,14 @@ struct BuiltMultiBody {
   std::vector<int> model_link;        // Bullet link index → model link
   std::vector<Isometry3> X_LI;        // per model link: Bullet frame in link frame
   std::vector<bool> has_geometry;     // per model link: collider really collides
+  // Reflected rotor inertia: per joint with armature, a rotor link after the model's links, on
+  // the fixed base (so that its kinetic energy is ½·A·q̇², acting on that joint's acceleration
+  // only), spinning about a fixed axis with moment A; the world couples its velocity to the
+  // joint's with a gear constraint. (Bullet link of the joint, Bullet link of its rotor.)
+  std::vector<std::pair<int, int>> rotors;
 };
 
-BuiltMultiBody BuildMultiBody(const RobotModel& model, const Isometry3& X_WB);
+// armature_scale: the fraction of each joint's Link::armature the rotors get (0: no rotors).
+BuiltMultiBody BuildMultiBody(const RobotModel& model, const Isometry3& X_WB, double armature_scale = 0);
 
 }  // namespace kpam2::sim

@@ -11,6 +11,7 @@
 #include <BulletDynamics/Dynamics/btRigidBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -76,8 +77,10 @@ struct World::Impl {
   // still cost solver rows every iteration.
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<std::unique_ptr<btMultiBodyGearConstraint>> gears;  // joint ↔ its rotor (mb.rotors)
   std::vector<bool> motor_active, limit_active;
   static constexpr double kLimitActivation = 0.05;  // rad or m
+  static constexpr int kRotorInnerIterations = 5;
   std::vector<int> q_bt_link;                                      // q index → Bullet link
   std::vector<BodyState> bodies;
 
@@ -123,8 +126,10 @@ struct World::Impl {
       if (motor_active[i]) world->removeMultiBodyConstraint(motors[i].get());
     for (size_t i = 0; i < limits.size(); ++i)
       if (limit_active[i]) world->removeMultiBodyConstraint(limits[i].get());
+    for (auto& g : gears) world->removeMultiBodyConstraint(g.get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
     world->removeMultiBody(mb.body.get());
+    gears.clear();
     motors.clear();
     limits.clear();
     colliders.clear();
@@ -157,8 +162,24 @@ struct World::Impl {
 
   void BuildRobot(const VectorX& q, const VectorX& v) {
     TearDownRobot();
-    mb = BuildMultiBody(robot, X_WB);
+    mb = BuildMultiBody(robot, X_WB, params.reflected_inertia_scale);
     world->addMultiBody(mb.body.get());
+    // Each rotor turns with its joint: the row q̇_joint − q̇_rotor = 0 (gear ratio −1), no position
+    // correction (the rotor's angle means nothing), an impulse bound far above any joint's. The
+    // joint's link is the constraint's first body: its collider puts the row in the arm's island.
+    for (const auto& [joint, rotor] : mb.rotors) {
+      auto g = std::make_unique<btMultiBodyGearConstraint>(mb.body.get(), joint, mb.body.get(), rotor, btVector3(0, 0, 0),
+                                                          btVector3(0, 0, 0), btMatrix3x3::getIdentity(),
+                                                          btMatrix3x3::getIdentity());
+      g->setGearRatio(-1);
+      g->setErp(0);
+      g->setMaxAppliedImpulse(1e6);
+      world->addMultiBodyConstraint(g.get());
+      gears.push_back(std::move(g));
+    }
+    // The gear rows couple through the arm's whole mass matrix: a few inner sweeps per iteration
+    // solve them to well under 1 % (20 iterations of one sweep leave a few % on the first step).
+    if (!mb.rotors.empty()) world->getSolverInfo().m_numNonContactInnerIterations = kRotorInnerIterations;
     AddCollider(-1, 0);
     for (size_t k = 0; k < mb.model_link.size(); ++k) AddCollider(static_cast<int>(k), mb.model_link[k]);
     const auto& links = robot.links();
@@ -194,6 +215,7 @@ struct World::Impl {
       mb.body->setJointPos(q_bt_link[i], q[i]);
       mb.body->setJointVel(q_bt_link[i], v[i]);
     }
+    for (const auto& [joint, rotor] : mb.rotors) mb.body->setJointVel(rotor, mb.body->getJointVel(joint));
     btAlignedObjectArray<btQuaternion> w2l;
     btAlignedObjectArray<btVector3> origin;
     mb.body->forwardKinematics(w2l, origin);

@@ -20,6 +20,9 @@ struct WorldParams {
   // come from the current geometry only.
   bool persistent_contacts = false;
   Vector3 gravity_W{0, 0, -9.81};   // m/s²
+  // The fraction of each joint's reflected rotor inertia (RobotModel Link::armature, from the
+  // URDF) the simulated arm has: 0 a featherweight arm with no motors, 1 the URDF's.
+  double reflected_inertia_scale = 0;
   double robot_friction = 0.8;      // friction coefficient of robot links (gripper pads, arm)
   // Divergence bounds: a step that leaves them throws SimulationDiverged.
   double max_link_speed_mps = 20.0;   // any body point speed proxy: link/body COM speed (m/s)

@@ -60,6 +60,25 @@ TEST(RobotModel, BadUrdfsNameTheFileAndElement) {
   ExpectInputError(kData + "/urdf/unknown_parent.urdf", "joint[@name='j1']/parent", "unknown link 'nowhere'");
   ExpectInputError(kData + "/urdf/missing_inertial.urdf", "link[@name='arm']/inertial", "no <inertial>");
   ExpectInputError(kData + "/urdf/zero_mass.urdf", "link[@name='arm']/inertial/mass", "zero");
+  ExpectInputError(kData + "/urdf/bad_rotor_inertia.urdf", "transmission[@name='t1']/actuator/drake:rotor_inertia/@value",
+                   "finite number >= 0");
+  ExpectInputError(kData + "/urdf/bad_gear_ratio.urdf", "transmission[@name='t1']/actuator/drake:gear_ratio/@value",
+                   "finite number > 0, got \"lots\"");
+  ExpectInputError(kData + "/urdf/rotor_unknown_joint.urdf", "/robot/transmission", "unknown joint 'j9'");
+}
+
+TEST(RobotModel, TheIiwa7sTransmissionsGiveEveryArmJointItsReflectedInertia) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  int with = 0;
+  for (const Link& l : m.links()) {
+    if (l.joint_name.rfind("iiwa_joint_", 0) == 0) {
+      EXPECT_NEAR(l.armature, 0.0001321 * 160.0 * 160.0, 1e-12) << l.joint_name;  // rotor · ratio²
+      ++with;
+    } else {
+      EXPECT_EQ(l.armature, 0) << l.joint_name;  // the fingers and fixed frames have none
+    }
+  }
+  EXPECT_EQ(with, 7);
 }
 
 }  // namespace

@@ -112,5 +112,49 @@ TEST(World, NonFiniteTorqueIsATypedDivergenceNotACrash) {
   }
 }
 
+// The joint velocities after `steps` world steps from rest at q with the joint torques tau held
+// (every joint in torque mode, gravity off).
+VectorX VelocityAfterTorque(const RobotModel& m, double inertia_scale, const VectorX& q, const VectorX& tau, int steps) {
+  WorldParams p;
+  p.gravity_W = Vector3::Zero();
+  p.reflected_inertia_scale = inertia_scale;
+  World world(m, Isometry3::Identity(), p);
+  world.SetRobotState(q, VectorX::Zero(q.size()));
+  world.SetJointModes(std::vector<JointMode>(q.size(), JointMode::kTorque));
+  world.SetJointCommand(tau);
+  for (int k = 0; k < steps; ++k) world.Step();
+  return world.v();
+}
+
+// Reflected rotor inertia acts on each joint's own acceleration only, as in Drake's and MuJoCo's
+// models: from rest, a torque step gives q̈ = (M(q) + diag(A))⁻¹ τ, with M the rigid-body mass
+// matrix (measured from Bullet without rotors) and A the URDF's rotor_inertia · gear_ratio².
+TEST(World, ReflectedRotorInertiaAddsToTheJointsOwnInertiaOnly) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const int n = m.num_positions();
+  VectorX A = VectorX::Zero(n);
+  for (const Link& l : m.links())
+    if (l.q_index >= 0) A[l.q_index] = l.armature;
+  ASSERT_NEAR(A.maxCoeff(), 0.0001321 * 160 * 160, 1e-9);  // the URDF's transmissions
+  VectorX q = 0.5 * (m.PositionLower() + m.PositionUpper());
+  q.head(7) << 0.3, 0.6, -0.2, -1.2, 0.4, 0.9, -0.5;
+  const double dt = WorldParams{}.time_step_s;
+  // M⁻¹ column by column: one step of a unit torque from rest.
+  MatrixX Minv(n, n);
+  for (int j = 0; j < n; ++j) Minv.col(j) = VelocityAfterTorque(m, 0, q, VectorX::Unit(n, j), 1) / dt;
+  const MatrixX M = Minv.inverse();
+  const int steps = 20;
+  for (int j : {0, 3, 6}) {  // a shoulder, the elbow and the last wrist joint
+    const VectorX tau = VectorX::Unit(n, j) * 2.0;
+    const VectorX expected = (M + MatrixX(A.asDiagonal())).inverse() * tau * (steps * dt);
+    const VectorX with_rotors = VelocityAfterTorque(m, 1.0, q, tau, steps);
+    EXPECT_LT((with_rotors - expected).head(7).norm(), 0.02 * expected.head(7).norm()) << "joint " << j;
+    EXPECT_NEAR(with_rotors[j], expected[j], 0.02 * std::abs(expected[j])) << "joint " << j;
+    // Without rotors the same torque accelerates the joint far more (joint 7: about 10⁴ times).
+    const VectorX without = VelocityAfterTorque(m, 0, q, tau, steps);
+    EXPECT_GT(std::abs(without[j]), 2 * std::abs(with_rotors[j])) << "joint " << j;
+  }
+}
+
 }  // namespace
 }  // namespace kpam2::sim
