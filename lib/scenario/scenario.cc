@@ -436,10 +436,16 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
 void ReadWristSensor(FieldReader& r, const Json& root, FtSensorParams* s) {
   if (!root.contains("wrist_sensor")) return;
   const Json& j = root.at("wrist_sensor");
-  if (!r.Object(j, "/wrist_sensor", {"force_noise_sigma_N", "torque_noise_sigma_Nm", "cutoff_hz"})) return;
+  if (!r.Object(j, "/wrist_sensor",
+                {"force_noise_sigma_N", "torque_noise_sigma_Nm", "cutoff_hz", "force_drift_N_per_sqrt_s",
+                 "torque_drift_Nm_per_sqrt_s", "delay_ms"}))
+    return;
   r.Number(j, "/wrist_sensor", "force_noise_sigma_N", Unit::kSi, kForceNoiseN, &s->force_noise_sigma_N);
   r.Number(j, "/wrist_sensor", "torque_noise_sigma_Nm", Unit::kSi, kTorqueNoiseNm, &s->torque_noise_sigma_Nm);
   r.Number(j, "/wrist_sensor", "cutoff_hz", Unit::kSi, kCutoffHz, &s->cutoff_hz);
+  r.Number(j, "/wrist_sensor", "force_drift_N_per_sqrt_s", Unit::kSi, kForceNoiseN, &s->force_drift_N_per_sqrt_s);
+  r.Number(j, "/wrist_sensor", "torque_drift_Nm_per_sqrt_s", Unit::kSi, kTorqueNoiseNm, &s->torque_drift_Nm_per_sqrt_s);
+  r.Number(j, "/wrist_sensor", "delay_ms", Unit::kMm, kCommandDelayMs, &s->delay_s);  // ms → s: the mm factor
 }
 
 // The control period and command delay; each a whole number of the simulator's time steps.

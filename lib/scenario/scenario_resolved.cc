@@ -144,6 +144,9 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   sensor["force_noise_sigma_N"] = s.wrist_sensor.force_noise_sigma_N;
   sensor["torque_noise_sigma_Nm"] = s.wrist_sensor.torque_noise_sigma_Nm;
   sensor["cutoff_hz"] = s.wrist_sensor.cutoff_hz;
+  sensor["force_drift_N_per_sqrt_s"] = s.wrist_sensor.force_drift_N_per_sqrt_s;
+  sensor["torque_drift_Nm_per_sqrt_s"] = s.wrist_sensor.torque_drift_Nm_per_sqrt_s;
+  sensor["delay_ms"] = FromSi(s.wrist_sensor.delay_s, Unit::kMm);
   OJson& actuation = j["actuation"];
   actuation["control_period_ms"] =  // 0 (a Scenario made in code): the time step
       FromSi(s.actuation.control_period_s > 0 ? s.actuation.control_period_s : s.sim.time_step_s, Unit::kMm);

@@ -1,7 +1,10 @@
-// Wrist force/torque sensor model: the simulator's ideal wrench at the sensor frame S plus bias,
-// Gaussian noise and a first-order low-pass filter. Parameters are model data; the filter state
-// and the random generator are per-trial data passed in.
+// Wrist force/torque sensor model: the simulator's ideal wrench at the sensor frame S plus a bias
+// that drifts (a random walk), Gaussian noise, a first-order low-pass filter and a sample delay.
+// Parameters are model data; the filter state, the drift and the delay line, and the random
+// generator are per-trial data passed in.
 #pragma once
+
+#include <vector>
 
 #include "common/random.h"
 
@@ -14,11 +17,17 @@ struct FtSensorParams {
   double force_noise_sigma_N = 0.0;  // white noise σ per force axis (N)
   double torque_noise_sigma_Nm = 0.0;  // white noise σ per torque axis (N·m)
   double cutoff_hz = 0.0;            // first-order low-pass cutoff; 0 disables the filter
+  // Bias drift: a random walk per axis, σ after one second (N/√s, N·m/√s); 0: a constant bias.
+  double force_drift_N_per_sqrt_s = 0.0;
+  double torque_drift_Nm_per_sqrt_s = 0.0;
+  double delay_s = 0.0;  // the reading returned is the one from this long ago (whole calls of dt_s)
 };
 
 struct FtSensorState {
   Vector6 filtered_S = Vector6::Zero();
   bool initialised = false;
+  Vector6 drift_S = Vector6::Zero();  // the bias's walk so far
+  std::vector<Vector6> delay_line;    // the last readings, oldest first (delay_s > 0)
 };
 
 // One sensor reading F_S_S ([τ; f] that the tool exerts on the sensor, at S, in S) from the ideal

@@ -454,6 +454,9 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.wrist_sensor.force_noise_sigma_N, b.wrist_sensor.force_noise_sigma_N);
   EXPECT_EQ(a.wrist_sensor.torque_noise_sigma_Nm, b.wrist_sensor.torque_noise_sigma_Nm);
   EXPECT_EQ(a.wrist_sensor.cutoff_hz, b.wrist_sensor.cutoff_hz);
+  EXPECT_EQ(a.wrist_sensor.force_drift_N_per_sqrt_s, b.wrist_sensor.force_drift_N_per_sqrt_s);
+  EXPECT_EQ(a.wrist_sensor.torque_drift_Nm_per_sqrt_s, b.wrist_sensor.torque_drift_Nm_per_sqrt_s);
+  EXPECT_EQ(a.wrist_sensor.delay_s, b.wrist_sensor.delay_s);
   EXPECT_EQ(a.actuation.control_period_s, b.actuation.control_period_s);
   EXPECT_EQ(a.actuation.command_delay_s, b.actuation.command_delay_s);
   EXPECT_EQ(a.renders, b.renders);
@@ -477,7 +480,8 @@ const char* kFullPatch = R"({
             "contact_slop_mm": 0.0033, "contact_erp": 0.33, "gravity_mps2": [0.1, -0.2, -9.79],
             "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3,
             "persistent_contacts": true, "reflected_inertia_scale": 0.37},
-    "wrist_sensor": {"force_noise_sigma_N": 0.31, "torque_noise_sigma_Nm": 0.011, "cutoff_hz": 33},
+    "wrist_sensor": {"force_noise_sigma_N": 0.31, "torque_noise_sigma_Nm": 0.011, "cutoff_hz": 33,
+                     "force_drift_N_per_sqrt_s": 0.021, "torque_drift_Nm_per_sqrt_s": 0.0013, "delay_ms": 2.1},
     "actuation": {"control_period_ms": 2.1, "command_delay_ms": 1.4},
     "renders": 7})";
 

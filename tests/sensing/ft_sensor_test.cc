@@ -55,5 +55,31 @@ TEST(FtSensor, SameSeedSameReadings) {
     EXPECT_EQ(MeasureWrench(p, Vector6::Zero(), 1e-3, a, sa), MeasureWrench(p, Vector6::Zero(), 1e-3, b, sb));
 }
 
+TEST(FtSensor, TheBiasWalksAndTheDelayLineReturnsOldReadings) {
+  // Drift: after T seconds the walk's spread is σ·√T (2000 walks of 1 s at 1 kHz).
+  FtSensorParams d;
+  d.force_drift_N_per_sqrt_s = 0.05;
+  kpam2::Rng rng(9);
+  double sum2 = 0;
+  const int walks = 2000;
+  for (int w = 0; w < walks; ++w) {
+    FtSensorState st;
+    double fz = 0;
+    for (int i = 0; i < 1000; ++i) fz = MeasureWrench(d, Vector6::Zero(), 1e-3, rng, st)[5];
+    sum2 += fz * fz;
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / walks), 0.05, 0.0025);
+  // Delay: a step appears 3 calls later; until the line has filled, the first reading stands.
+  FtSensorParams l;
+  l.delay_s = 0.003;
+  FtSensorState ls;
+  const Vector6 one = Vector6::Constant(1);
+  EXPECT_EQ(MeasureWrench(l, Vector6::Zero(), 1e-3, rng, ls), Vector6::Zero());
+  for (int i = 1; i <= 5; ++i) {
+    const Vector6 out = MeasureWrench(l, one, 1e-3, rng, ls);
+    EXPECT_EQ(out, i <= 3 ? Vector6::Zero() : one) << "call " << i;  // call i returns call i − 3's
+  }
+}
+
 }  // namespace
 }  // namespace kpam2

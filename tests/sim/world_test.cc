@@ -1,10 +1,12 @@
 #include "sim/world.h"
 
+#include <complex>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "robot/kinematics.h"
+#include "sensing/ft_sensor.h"
 #include "sim_fixtures.h"
 
 namespace kpam2::sim {
@@ -110,6 +112,69 @@ TEST(World, NonFiniteTorqueIsATypedDivergenceNotACrash) {
   } catch (const SimulationDiverged& e) {
     EXPECT_EQ(e.reason(), DivergenceReason::kNotFinite);
   }
+}
+
+// The configured sensor model on the simulated wrist: at rest with a held 0.5 kg object, 30 Hz
+// first-order filtered white noise of 0.3 N per axis has the mean of the ideal reading (m·g), the
+// filtered σ (σ²·α/(2 − α)) and the filter's spectrum |H(f)|² = α² / |1 − (1 − α)e^{−iωΔt}|².
+TEST(World, TheWristSensorModelAtRestHasTheConfiguredMeanSpreadAndSpectrum) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const VectorX q0 = ToolDownConfiguration(m, Vector3(0.55, 0.1, 0.4), 0.3);
+  World world(m, Isometry3::Identity(), WorldParams{});
+  world.SetRobotState(q0, VectorX::Zero(q0.size()));
+  BodySpec obj = SquarePeg(0.03, 0.08, 0.5, Isometry3::Identity());
+  obj.X_WO.translation() = Vector3(2, 2, 2);
+  const int id = world.AddBody(obj);
+  Isometry3 X_GO = Isometry3::Identity();
+  X_GO.translation() = Vector3(0.0, 0.0, 0.06);
+  world.AttachBody(id, "gripper_tool", X_GO);
+  SettledSensorForce_W(world, 300);
+  FtSensorParams p;
+  p.force_noise_sigma_N = 0.3;
+  p.torque_noise_sigma_Nm = 0.01;
+  p.cutoff_hz = 30;
+  const double dt = WorldParams{}.time_step_s;
+  kpam2::Rng rng(5);
+  FtSensorState state;
+  const int segment = 256, segments = 64, n = segment * segments;
+  std::vector<double> noise(n);
+  double ideal_sum = 0, read_sum = 0;
+  for (int k = 0; k < 200; ++k) MeasureWrench(p, world.CalcSensorWrench(), dt, rng, state);  // the filter settles
+  for (int k = 0; k < n; ++k) {
+    world.Step();
+    const Vector6 ideal = world.CalcSensorWrench();
+    const double read = MeasureWrench(p, ideal, dt, rng, state)[5];
+    ideal_sum += ideal[5];
+    read_sum += read;
+    noise[k] = read - ideal[5];
+  }
+  const double g = 9.81, tool_mass = CalcSubtreeMass(world.robot(), world.robot().ChildLinkOfJoint("wrist_ft_joint"));
+  EXPECT_NEAR(std::abs(ideal_sum / n), tool_mass * g, 0.01 * tool_mass * g);  // the held object weighs on it
+  EXPECT_NEAR(read_sum / n, ideal_sum / n, 0.02);
+  const double rc = 1.0 / (2 * M_PI * 30), alpha = dt / (rc + dt);
+  double ss = 0;
+  for (double x : noise) ss += x * x;
+  EXPECT_NEAR(std::sqrt(ss / n), 0.3 * std::sqrt(alpha / (2 - alpha)), 0.03 * 0.3 * std::sqrt(alpha / (2 - alpha)));
+  // Averaged periodogram at a few bins near 8 Hz (below the cutoff) and near 200 Hz (above).
+  const auto power = [&](int k0, int k1) {
+    double sum = 0;
+    for (int s = 0; s < segments; ++s) {
+      for (int k = k0; k <= k1; ++k) {
+        std::complex<double> c = 0;
+        for (int t = 0; t < segment; ++t) c += noise[s * segment + t] * std::polar(1.0, -2 * M_PI * k * t / segment);
+        sum += std::norm(c);
+      }
+    }
+    return sum;
+  };
+  const auto H2 = [&](int k) {
+    const std::complex<double> z = std::polar(1.0, -2 * M_PI * k / segment);
+    return alpha * alpha / std::norm(1.0 - (1 - alpha) * z);
+  };
+  const double measured = power(50, 54) / power(2, 3);
+  const double expected = (H2(50) + H2(51) + H2(52) + H2(53) + H2(54)) / (H2(2) + H2(3));
+  EXPECT_NEAR(measured / expected, 1.0, 0.3);
+  EXPECT_LT(expected, 0.2);  // the bins do test the filter's roll-off
 }
 
 // The joint velocities after `steps` world steps from rest at q with the joint torques tau held
