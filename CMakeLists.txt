@@ -62,6 +62,7 @@ configure_file(lib/common/version.cc.in ${CMAKE_BINARY_DIR}/generated/version.cc
 set(KPAM2_SOURCE_DIR ${CMAKE_SOURCE_DIR})
 add_subdirectory(lib)
 add_subdirectory(cli)
+add_subdirectory(examples)
 
 if(KPAM2_BUILD_TESTS)
   enable_testing()

@@ -20,9 +20,10 @@ add_library(kpam2_core STATIC
   agent/open_loop_agent.cc
   agent/lego_agent.cc
   agent/wiping_agent.cc
+  agent/plugin_agent.cc
 )
 target_include_directories(kpam2_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY})
+target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen ${CMAKE_DL_LIBS} PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY})
 target_compile_definitions(kpam2_core PUBLIC KPAM2_SOURCE_DIR="${KPAM2_SOURCE_DIR}")
 
 add_library(kpam2_sim STATIC
@@ -52,6 +53,7 @@ add_library(kpam2_scenario STATIC
   scenario/scenario_resolved.cc
   scenario/scenario_start.cc
   scenario/keep_methods.cc
+  scenario/scenario_hardware.cc
   scenario/draws.cc
 )
 target_include_directories(kpam2_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -91,3 +91,14 @@ add_executable(toy_task_test tasks/toy_task_test.cc)
 target_link_libraries(toy_task_test PRIVATE kpam2_experiment GTest::gtest_main)
 gtest_discover_tests(toy_task_test DISCOVERY_TIMEOUT 60)
 add_test(NAME layout_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/arch/layout_test.sh $<TARGET_FILE:kpam2> ${CMAKE_SOURCE_DIR})
+
+# Plug-in agents (lib/agent/kpam2_agent_abi.h): the built-in closed loop behind the ABI gives the
+# built-in's records; a misbehaving plug-in is exit 2 at load, or an agent_error / crash record.
+add_library(kpam2_faulty_agent MODULE data/plugins/faulty_agent.cc)
+target_include_directories(kpam2_faulty_agent PRIVATE ${PROJECT_SOURCE_DIR}/lib)
+add_library(kpam2_wrong_abi_agent MODULE data/plugins/faulty_agent.cc)
+target_include_directories(kpam2_wrong_abi_agent PRIVATE ${PROJECT_SOURCE_DIR}/lib)
+target_compile_definitions(kpam2_wrong_abi_agent PRIVATE KPAM2_TEST_ABI_VERSION=99)
+add_test(NAME plugin_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plugin_test.sh $<TARGET_FILE:kpam2>
+  ${CMAKE_CURRENT_SOURCE_DIR}/data $<TARGET_FILE:kpam2_insertion_plugin> $<TARGET_FILE:kpam2_faulty_agent>
+  $<TARGET_FILE:kpam2_wrong_abi_agent>)

@@ -18,13 +18,6 @@ Matrix3 Tilted(double theta, double yaw = 0) {
          Eigen::AngleAxisd(theta, kTiltAxis).toRotationMatrix() * Upright();
 }
 
-// Gains frame for the rotation about the lead contact: x along L, y along the tilt axis, z up.
-Matrix3 LeadFrame() {
-  Matrix3 R;
-  R << kLead, kTiltAxis, Vector3::UnitZ();
-  return R;
-}
-
 Vector6 Gains(double rot, double trans) {
   Vector6 g;
   g << rot, rot, rot, trans, trans, trans;

@@ -56,7 +56,8 @@ constexpr Failure kReasons[] = {Failure::kJam,         Failure::kNoOverlap, Fail
                                 Failure::kRegistrationFailed, Failure::kWrongWayRound,
                                 Failure::kOffByStud, Failure::kNotSeated, Failure::kGraspFailed,
                                 Failure::kObjectDropped, Failure::kIkFailed, Failure::kCollisionInTransit,
-                                Failure::kCollisionWithTable, Failure::kNotAlignedWithEdge, Failure::kContactLost};
+                                Failure::kCollisionWithTable, Failure::kNotAlignedWithEdge, Failure::kContactLost,
+                                Failure::kAgentError};
 
 // Canonical position: known ids by their table index, unknown ids after them (then by name).
 template <size_t N>

@@ -46,6 +46,7 @@ constexpr FailureName kFailureNames[] = {
     {Failure::kCollisionWithTable, "collision_with_table"},
     {Failure::kNotAlignedWithEdge, "not_aligned_with_edge"},
     {Failure::kContactLost, "contact_lost"},
+    {Failure::kAgentError, "agent_error"},
 };
 
 // Appends "key": value pairs in call order; one line, no spaces.

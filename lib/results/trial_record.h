@@ -36,6 +36,7 @@ enum class Failure {
   kCollisionWithTable,    // the eraser (or the gripper) pressed on the table
   kNotAlignedWithEdge,    // the pad touched the whole length of the strip but missed a band across it
   kContactLost,           // the pad did not touch (with the threshold force) part of the strip's length
+  kAgentError,            // a plug-in agent failed: its error, a non-finite command, or it could not start
 };
 std::string ToString(Failure failure);
 Failure FailureFromString(const std::string& s);  // throws std::invalid_argument

@@ -183,7 +183,7 @@ ResultDirInfo InspectResultDir(const std::string& dir) {
   try {
     info.scenario_name = j.value("name", "");
     for (const Json& m : j.at("methods"))
-      info.methods.push_back({m.at("name").get<std::string>(), m.at("trials").get<int>()});
+      info.methods.push_back({m.at("name").get<std::string>(), m.at("trials").get<int>(), std::nullopt});
     if (j.contains("kpam2")) {
       const Json& k = j["kpam2"];
       info.scenario_hash = k.value("scenario_hash", "");

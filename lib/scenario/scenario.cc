@@ -6,9 +6,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "agent/plugin_agent.h"
 #include "common/error.h"
 #include "scenario/json_fields.h"
 #include "scenario/scenario_start.h"
+#include "scenario/scenario_hardware.h"
 #include "scenario/task_format.h"
 #include "objects/eraser.h"
 #include "objects/object_instance.h"
@@ -59,12 +61,7 @@ const Bounds kGravity{-100, 100};
 const Bounds kLinkSpeed{0, 1000, true};
 const Bounds kMaxPenetrationMm{0, 1000, true};
 const Bounds kDensity{1, 25000};
-const Bounds kForceNoiseN{0, 100};
-const Bounds kTorqueNoiseNm{0, 10};
-const Bounds kCutoffHz{0, 10000};
 const Bounds kInertiaScale{0, 10};
-const Bounds kControlPeriodMs{0, 100};
-const Bounds kCommandDelayMs{0, 100};
 constexpr int kMaxTrials = 100000;
 constexpr int kMaxSolverIterations = 1000;
 constexpr int kMaxRenders = 100000;
@@ -365,7 +362,27 @@ void ReadHole(FieldReader& r, const Json& root, objects::HoleParams* h) {
   r.Number(j, "/hole", "base_mm", Unit::kMm, kHoleBaseMm, &h->base_m);
 }
 
-void ReadMethods(FieldReader& r, const Json& root, std::vector<MethodSpec>* out) {
+// {"plugin": "lib.so", "params": {…}}: the library must load and implement the agent ABI.
+void ReadExternalAgent(FieldReader& r, const Json& j, const std::string& ptr, const std::string& base_dir,
+                       std::optional<ExternalAgentSpec>* out) {
+  if (!r.Object(j, ptr, {"plugin", "params"})) return;
+  ExternalAgentSpec a;
+  ReadFileField(r, j, ptr, "plugin", base_dir, &a.plugin);
+  if (!a.plugin.empty()) {
+    const std::string why = CheckAgentPlugin(a.plugin);
+    if (!why.empty()) r.Error(Child(ptr, "plugin"), why);
+  }
+  if (j.contains("params")) {
+    if (!j.at("params").is_object()) {
+      r.Error(Child(ptr, "params"), "expected an object (handed to the agent as JSON), got " + internal::Excerpt(j.at("params")));
+    } else {
+      a.params_json = j.at("params").dump();
+    }
+  }
+  *out = a;
+}
+
+void ReadMethods(FieldReader& r, const Json& root, const std::string& base_dir, std::vector<MethodSpec>* out) {
   if (!r.Require(root, "", "methods", "a non-empty array of {name, trials}")) return;
   const Json& arr = root.at("methods");
   if (!arr.is_array() || arr.empty()) {
@@ -376,10 +393,19 @@ void ReadMethods(FieldReader& r, const Json& root, std::vector<MethodSpec>* out)
   for (size_t i = 0; i < arr.size(); ++i) {
     const std::string ptr = Child("/methods", i);
     MethodSpec m;
-    if (!r.Object(arr[i], ptr, {"name", "trials"})) continue;
+    if (!r.Object(arr[i], ptr, {"name", "trials", "agent"})) continue;
+    const bool external = arr[i].contains("agent");
+    if (external) ReadExternalAgent(r, arr[i].at("agent"), Child(ptr, "agent"), base_dir, &m.agent);
     if (r.Require(arr[i], ptr, "name", "one of: " + Join(kMethods))) {
       r.String(arr[i], ptr, "name", true, &m.name);
-      if (!m.name.empty() && Contains(kMethodsNotYet, m.name)) {
+      if (external) {
+        const bool word = !m.name.empty() && std::all_of(m.name.begin(), m.name.end(), [](char ch) {
+          return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_';
+        });
+        if (!m.name.empty() && (Contains(kMethods, m.name) || !word))
+          r.Error(Child(ptr, "name"), "a plug-in agent's method needs a name of its own (lower-case letters, digits, _; "
+                                      "not one of " + Join(kMethods) + "), got \"" + m.name + "\"");
+      } else if (!m.name.empty() && Contains(kMethodsNotYet, m.name)) {
         r.Error(Child(ptr, "name"),
                 "method \"" + m.name + "\" is not available yet; expected one of: " + Join(kMethods));
       } else if (!m.name.empty() && !Contains(kMethods, m.name)) {
@@ -429,49 +455,6 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
   r.Bool(j, "/sim", "persistent_contacts", &s->persistent_contacts);
   r.Number(j, "/sim", "reflected_inertia_scale", Unit::kSi, kInertiaScale, &s->reflected_inertia_scale);
-}
-
-// The wrist sensor's noise: white Gaussian per axis, then (cutoff_hz > 0) a first-order low-pass
-// (sensing/ft_sensor.h); the keys absent keep the ideal sensor's zeros.
-void ReadWristSensor(FieldReader& r, const Json& root, FtSensorParams* s) {
-  if (!root.contains("wrist_sensor")) return;
-  const Json& j = root.at("wrist_sensor");
-  if (!r.Object(j, "/wrist_sensor",
-                {"force_noise_sigma_N", "torque_noise_sigma_Nm", "cutoff_hz", "force_drift_N_per_sqrt_s",
-                 "torque_drift_Nm_per_sqrt_s", "delay_ms"}))
-    return;
-  r.Number(j, "/wrist_sensor", "force_noise_sigma_N", Unit::kSi, kForceNoiseN, &s->force_noise_sigma_N);
-  r.Number(j, "/wrist_sensor", "torque_noise_sigma_Nm", Unit::kSi, kTorqueNoiseNm, &s->torque_noise_sigma_Nm);
-  r.Number(j, "/wrist_sensor", "cutoff_hz", Unit::kSi, kCutoffHz, &s->cutoff_hz);
-  r.Number(j, "/wrist_sensor", "force_drift_N_per_sqrt_s", Unit::kSi, kForceNoiseN, &s->force_drift_N_per_sqrt_s);
-  r.Number(j, "/wrist_sensor", "torque_drift_Nm_per_sqrt_s", Unit::kSi, kTorqueNoiseNm, &s->torque_drift_Nm_per_sqrt_s);
-  r.Number(j, "/wrist_sensor", "delay_ms", Unit::kMm, kCommandDelayMs, &s->delay_s);  // ms → s: the mm factor
-}
-
-// The control period and command delay; each a whole number of the simulator's time steps.
-void ReadActuation(FieldReader& r, const Json& root, double time_step_s, ActuationSpec* a) {
-  if (!root.contains("actuation")) return;
-  const Json& j = root.at("actuation");
-  if (!r.Object(j, "/actuation", {"control_period_ms", "command_delay_ms"})) return;
-  const auto steps = [&](const char* key, double value_s) {
-    const double n = value_s / time_step_s;
-    if (std::abs(n - std::round(n)) > 1e-6)
-      r.Error(Child("/actuation", key), "expected a whole number of the simulator's time steps (" +
-                                             internal::FormatFixed(time_step_s * 1e3, 4) + " ms), got " +
-                                             internal::FormatFixed(value_s * 1e3, 4) + " ms");
-  };
-  // Milliseconds to seconds is the millimetre unit's factor.
-  if (j.contains("control_period_ms") && r.NumberAt(j.at("control_period_ms"), "/actuation/control_period_ms",
-                                                    Unit::kMm, kControlPeriodMs, &a->control_period_s)) {
-    if (a->control_period_s == 0) {
-      r.Error("/actuation/control_period_ms", "expected a period above 0 ms (leave it out for the simulator's time step)");
-    } else {
-      steps("control_period_ms", a->control_period_s);
-    }
-  }
-  if (j.contains("command_delay_ms") && r.NumberAt(j.at("command_delay_ms"), "/actuation/command_delay_ms", Unit::kMm,
-                                                   kCommandDelayMs, &a->command_delay_s))
-    steps("command_delay_ms", a->command_delay_s);
 }
 
 Json ParseFile(const std::string& path) {
@@ -557,15 +540,15 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
       }
     }
   }
-  ReadMethods(r, root, &s.methods);
+  ReadMethods(r, root, base_dir, &s.methods);
   if (task) task->CheckScenario(r, root, s);
   r.Number(root, "", "time_limit_s", Unit::kSi, kTimeLimitS, &s.time_limit_s);
   r.Number(root, "", "success_depth_mm", Unit::kMm, kSuccessDepthMm, &s.success_depth_m);
   r.Number(root, "", "force_limit_N", Unit::kSi, kForceLimitN, &s.force_limit_N);
   r.Number(root, "", "approach_height_mm", Unit::kMm, kApproachHeightMm, &s.approach_height_m);
   ReadSim(r, root, &s.sim);
-  ReadWristSensor(r, root, &s.wrist_sensor);
-  ReadActuation(r, root, s.sim.time_step_s, &s.actuation);
+  internal::ReadWristSensor(r, root, &s.wrist_sensor);
+  internal::ReadActuation(r, root, s.sim.time_step_s, &s.actuation);
   if (s.actuation.control_period_s == 0) s.actuation.control_period_s = s.sim.time_step_s;
   r.Integer(root, "", "renders", 0, kMaxRenders, &s.renders);
 

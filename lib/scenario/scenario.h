@@ -116,9 +116,17 @@ struct TaskBlock {
 };
 
 // Methods: "closed_loop", "open_loop", "pose_6dof", each with its trial count.
+// A method whose agent comes from outside the harness (agent/kpam2_agent_abi.h): a shared
+// library implementing the C ABI. It acts on the detection, as the closed loop does.
+struct ExternalAgentSpec {
+  std::string plugin;              // absolute path of the shared library
+  std::string params_json = "{}";  // the scenario's "params" object, compact JSON (keys sorted)
+};
+
 struct MethodSpec {
   std::string name;
   int trials = 0;
+  std::optional<ExternalAgentSpec> agent;  // set: a plug-in agent under this (free) name
 };
 
 // How the controller reaches the joints: the control period (the sensors read, the agent and the

@@ -123,7 +123,13 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   // writes none: the other tasks' resolved files, and hashes, stay as they were).
   if (s.task_block) s.task_block->WriteResolved(&j);
   j["methods"] = OJson::array();
-  for (const auto& m : s.methods) j["methods"].push_back(OJson{{"name", m.name}, {"trials", m.trials}});
+  for (const auto& m : s.methods) {
+    OJson method{{"name", m.name}, {"trials", m.trials}};
+    if (m.agent) {
+      method["agent"] = OJson{{"plugin", m.agent->plugin}, {"params", OJson::parse(m.agent->params_json)}};
+    }
+    j["methods"].push_back(method);
+  }
   j["time_limit_s"] = s.time_limit_s;
   j["success_depth_mm"] = FromSi(s.success_depth_m, Unit::kMm);
   j["force_limit_N"] = s.force_limit_N;

@@ -11,6 +11,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "common/error.h"
+#include "agent/plugin_agent.h"
 #include "perception/pose_estimator.h"
 #include "render/png_writer.h"
 #include "render/renderer.h"
@@ -256,7 +257,13 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
   }
   if (estimator) c.estimate_grasped = EstimatorOf(estimator, d);
   try {
-    std::unique_ptr<Agent> agent = task.MakeAgent(method, s, inst, d, estimator != nullptr);
+    const MethodSpec* spec = nullptr;
+    for (const MethodSpec& m : s.methods) spec = m.name == method ? &m : spec;
+    std::unique_ptr<Agent> agent =
+        spec && spec->agent
+            ? MakePluginAgent(spec->agent->plugin, PluginTrial{s.task, method, r.instance, spec->agent->params_json,
+                                                               r.trial, r.seed})
+            : task.MakeAgent(method, s, inst, d, estimator != nullptr);
     if (fault) agent = std::make_unique<FaultInjectingAgent>(std::move(agent), *fault);
     const TrialOutcome out = task.Run(t, robot, *agent, hook, &r);
     r.success = out.success;
@@ -268,6 +275,10 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
     r.contact_profile = out.contact_profile;
     RecordEstimate(out.estimate, X_GK_true, out.X_GK_used, &r);
     *physics_s = out.physics_wall_s;
+  } catch (const AgentError& e) {
+    r.success = false;
+    r.failure = Failure::kAgentError;
+    r.failure_detail = e.what();
   } catch (const std::exception& e) {
     r.success = false;
     r.failure = Failure::kError;

@@ -140,14 +140,14 @@ TEST(Tables, CsvIsMachineReadable) {
   const std::string csv = FormatTableCsv(PaperLikeRecords());
   EXPECT_EQ(csv,
             "task,method,failures,trials,rate,wilson_lo,wilson_hi,jam,no_overlap,collision_with_fixture,"
-            "force_limit,timeout,joint_limit,sim_diverged,error,crash,registration_failed,wrong_way_round,off_by_stud,not_seated,grasp_failed,object_dropped,ik_failed,collision_in_transit,collision_with_table,not_aligned_with_edge,contact_lost\n"
-            "peg_hole,closed_loop,12,45,0.266667,0.159649,0.410388,7,3,2,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"
-            "peg_hole,open_loop,19,20,0.950000,0.763869,0.991119,6,11,2,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"
-            "my_task,open_loop,1,4,0.250000,0.045587,0.699358,0,0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n");
+            "force_limit,timeout,joint_limit,sim_diverged,error,crash,registration_failed,wrong_way_round,off_by_stud,not_seated,grasp_failed,object_dropped,ik_failed,collision_in_transit,collision_with_table,not_aligned_with_edge,contact_lost,agent_error\n"
+            "peg_hole,closed_loop,12,45,0.266667,0.159649,0.410388,7,3,2,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"
+            "peg_hole,open_loop,19,20,0.950000,0.763869,0.991119,6,11,2,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"
+            "my_task,open_loop,1,4,0.250000,0.045587,0.699358,0,0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n");
   const std::string instances = FormatInstanceTableCsv(PaperLikeRecords());
   EXPECT_EQ(instances.substr(0, instances.find('\n')),
             "task,instance,tuned_on,method,failures,trials,rate,wilson_lo,wilson_hi,jam,no_overlap,"
-            "collision_with_fixture,force_limit,timeout,joint_limit,sim_diverged,error,crash,registration_failed,wrong_way_round,off_by_stud,not_seated,grasp_failed,object_dropped,ik_failed,collision_in_transit,collision_with_table,not_aligned_with_edge,contact_lost");
+            "collision_with_fixture,force_limit,timeout,joint_limit,sim_diverged,error,crash,registration_failed,wrong_way_round,off_by_stud,not_seated,grasp_failed,object_dropped,ik_failed,collision_in_transit,collision_with_table,not_aligned_with_edge,contact_lost,agent_error");
   EXPECT_NE(instances.find("\npeg_hole,peg_a,true,closed_loop,6,23,"), std::string::npos) << instances;
 }
 
@@ -230,7 +230,7 @@ TEST(Tables, CrashedTrialsAreFailuresWithTheirReason) {
   AddTrials(&records, "peg_hole", "closed_loop", 4, {Failure::kCrash, Failure::kError, Failure::kCrash});
   const std::string csv = FormatTableCsv(records);
   EXPECT_NE(csv.find("\npeg_hole,closed_loop,3,4,0.750000,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find(",2,0,0,0,0,0,0,0,0,0,0,0\n"), std::string::npos) << csv;  // the crash column, then eleven more reasons
+  EXPECT_NE(csv.find(",2,0,0,0,0,0,0,0,0,0,0,0,0\n"), std::string::npos) << csv;  // the crash column, then twelve more reasons
   const std::string md = FormatTableMarkdown(records);
   EXPECT_NE(md.find("| 3/4 (75%) | 2 crash; 1 error |"), std::string::npos) << md;
 }
