@@ -21,9 +21,11 @@ add_library(kpam2_core STATIC
   agent/lego_agent.cc
   agent/wiping_agent.cc
   agent/plugin_agent.cc
+  agent/process_agent.cc
 )
 target_include_directories(kpam2_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen ${CMAKE_DL_LIBS} PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY})
+target_link_libraries(kpam2_core PUBLIC Eigen3::Eigen ${CMAKE_DL_LIBS}
+  PRIVATE urdfdom::urdfdom_model ${TINYXML_LIBRARY} nlohmann_json::nlohmann_json)
 target_compile_definitions(kpam2_core PUBLIC KPAM2_SOURCE_DIR="${KPAM2_SOURCE_DIR}")
 
 add_library(kpam2_sim STATIC

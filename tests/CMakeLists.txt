@@ -102,3 +102,6 @@ target_compile_definitions(kpam2_wrong_abi_agent PRIVATE KPAM2_TEST_ABI_VERSION=
 add_test(NAME plugin_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plugin_test.sh $<TARGET_FILE:kpam2>
   ${CMAKE_CURRENT_SOURCE_DIR}/data $<TARGET_FILE:kpam2_insertion_plugin> $<TARGET_FILE:kpam2_faulty_agent>
   $<TARGET_FILE:kpam2_wrong_abi_agent>)
+# Process agents (the line-JSON protocol): the Python example and every misbehaving-agent case.
+add_test(NAME process_agent_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/process_agent_test.sh $<TARGET_FILE:kpam2>
+  ${CMAKE_CURRENT_SOURCE_DIR}/data)

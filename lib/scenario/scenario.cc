@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "agent/plugin_agent.h"
 #include "common/error.h"
 #include "scenario/json_fields.h"
 #include "scenario/scenario_start.h"
@@ -362,26 +361,6 @@ void ReadHole(FieldReader& r, const Json& root, objects::HoleParams* h) {
   r.Number(j, "/hole", "base_mm", Unit::kMm, kHoleBaseMm, &h->base_m);
 }
 
-// {"plugin": "lib.so", "params": {…}}: the library must load and implement the agent ABI.
-void ReadExternalAgent(FieldReader& r, const Json& j, const std::string& ptr, const std::string& base_dir,
-                       std::optional<ExternalAgentSpec>* out) {
-  if (!r.Object(j, ptr, {"plugin", "params"})) return;
-  ExternalAgentSpec a;
-  ReadFileField(r, j, ptr, "plugin", base_dir, &a.plugin);
-  if (!a.plugin.empty()) {
-    const std::string why = CheckAgentPlugin(a.plugin);
-    if (!why.empty()) r.Error(Child(ptr, "plugin"), why);
-  }
-  if (j.contains("params")) {
-    if (!j.at("params").is_object()) {
-      r.Error(Child(ptr, "params"), "expected an object (handed to the agent as JSON), got " + internal::Excerpt(j.at("params")));
-    } else {
-      a.params_json = j.at("params").dump();
-    }
-  }
-  *out = a;
-}
-
 void ReadMethods(FieldReader& r, const Json& root, const std::string& base_dir, std::vector<MethodSpec>* out) {
   if (!r.Require(root, "", "methods", "a non-empty array of {name, trials}")) return;
   const Json& arr = root.at("methods");
@@ -395,7 +374,7 @@ void ReadMethods(FieldReader& r, const Json& root, const std::string& base_dir, 
     MethodSpec m;
     if (!r.Object(arr[i], ptr, {"name", "trials", "agent"})) continue;
     const bool external = arr[i].contains("agent");
-    if (external) ReadExternalAgent(r, arr[i].at("agent"), Child(ptr, "agent"), base_dir, &m.agent);
+    if (external) internal::ReadExternalAgent(r, arr[i].at("agent"), Child(ptr, "agent"), base_dir, &m.agent);
     if (r.Require(arr[i], ptr, "name", "one of: " + Join(kMethods))) {
       r.String(arr[i], ptr, "name", true, &m.name);
       if (external) {
@@ -475,6 +454,17 @@ Json ParseFile(const std::string& path) {
 }
 
 }  // namespace
+
+namespace internal {
+// For the readers in other files (scenario_hardware.cc).
+void ReadScenarioFileField(FieldReader& r, const Json& j, const std::string& ptr, const std::string& key,
+                           const std::string& base_dir, std::string* path) {
+  ReadFileField(r, j, ptr, key, base_dir, path);
+}
+std::string ResolveScenarioPath(const std::string& base_dir, const std::string& value) {
+  return ResolvePath(base_dir, value);
+}
+}  // namespace internal
 
 
 Scenario LoadScenarioWith(const std::string& path, const std::string& objects_dir, const TaskFormats& tasks) {

@@ -116,11 +116,15 @@ struct TaskBlock {
 };
 
 // Methods: "closed_loop", "open_loop", "pose_6dof", each with its trial count.
-// A method whose agent comes from outside the harness (agent/kpam2_agent_abi.h): a shared
-// library implementing the C ABI. It acts on the detection, as the closed loop does.
+// A method whose agent comes from outside the harness: a shared library implementing the C ABI
+// (agent/kpam2_agent_abi.h), or a process speaking the line-JSON protocol (agent/process_agent.h).
+// It acts on the detection, as the closed loop does.
 struct ExternalAgentSpec {
-  std::string plugin;              // absolute path of the shared library
-  std::string params_json = "{}";  // the scenario's "params" object, compact JSON (keys sorted)
+  std::string plugin;                // absolute path of the shared library; or
+  std::vector<std::string> command;  // the process's argv,
+  std::string working_dir;           // run here (default: the scenario's directory),
+  int timeout_ms = 10000;            // each answer within this
+  std::string params_json = "{}";    // the scenario's "params" object, compact JSON (keys sorted)
 };
 
 struct MethodSpec {

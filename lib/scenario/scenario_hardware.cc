@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "agent/plugin_agent.h"
+#include "agent/process_agent.h"
+
 namespace kpam2::experiment::internal {
 namespace {
 
@@ -54,6 +57,54 @@ void ReadActuation(FieldReader& r, const Json& root, double time_step_s, Actuati
   if (j.contains("command_delay_ms") && r.NumberAt(j.at("command_delay_ms"), "/actuation/command_delay_ms", Unit::kMm,
                                                    kCommandDelayMs, &a->command_delay_s))
     steps("command_delay_ms", a->command_delay_s);
+}
+
+// {"plugin": "lib.so", "params": {…}}: the library must load and implement the agent ABI; or
+// {"command": [argv…], "working_dir": …, "timeout_ms": …, "params": {…}}: the process must start
+// and answer the protocol's hello.
+void ReadExternalAgent(FieldReader& r, const Json& j, const std::string& ptr, const std::string& base_dir,
+                       std::optional<ExternalAgentSpec>* out) {
+  if (!r.Object(j, ptr, {"plugin", "command", "working_dir", "timeout_ms", "params"})) return;
+  ExternalAgentSpec a;
+  if (j.contains("plugin") == j.contains("command")) {
+    r.Error(ptr, "expected exactly one of \"plugin\" (a shared library) and \"command\" (a process)");
+    return;
+  }
+  if (j.contains("plugin")) {
+    ReadScenarioFileField(r, j, ptr, "plugin", base_dir, &a.plugin);
+    if (!a.plugin.empty()) {
+      const std::string why = CheckAgentPlugin(a.plugin);
+      if (!why.empty()) r.Error(Child(ptr, "plugin"), why);
+    }
+  } else {
+    const Json& argv = j.at("command");
+    bool ok = argv.is_array() && !argv.empty();
+    for (const Json& s : argv) ok = ok && s.is_string() && !s.get<std::string>().empty();
+    if (!ok) {
+      r.Error(Child(ptr, "command"), "expected a non-empty array of non-empty strings (argv), got " + internal::Excerpt(argv));
+    } else {
+      for (const Json& s : argv) a.command.push_back(s.get<std::string>());
+    }
+    a.working_dir = base_dir;
+    if (j.contains("working_dir")) {
+      std::string dir;
+      r.String(j, ptr, "working_dir", true, &dir);
+      if (!dir.empty()) a.working_dir = ResolveScenarioPath(base_dir, dir);
+    }
+    r.Integer(j, ptr, "timeout_ms", 1, 600000, &a.timeout_ms);
+    if (ok) {
+      const std::string why = CheckAgentProcess(ProcessCommand{a.command, a.working_dir, a.timeout_ms});
+      if (!why.empty()) r.Error(Child(ptr, "command"), why);
+    }
+  }
+  if (j.contains("params")) {
+    if (!j.at("params").is_object()) {
+      r.Error(Child(ptr, "params"), "expected an object (handed to the agent as JSON), got " + internal::Excerpt(j.at("params")));
+    } else {
+      a.params_json = j.at("params").dump();
+    }
+  }
+  *out = a;
 }
 
 }  // namespace kpam2::experiment::internal

@@ -125,8 +125,13 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   j["methods"] = OJson::array();
   for (const auto& m : s.methods) {
     OJson method{{"name", m.name}, {"trials", m.trials}};
-    if (m.agent) {
+    if (m.agent && !m.agent->plugin.empty()) {
       method["agent"] = OJson{{"plugin", m.agent->plugin}, {"params", OJson::parse(m.agent->params_json)}};
+    } else if (m.agent) {
+      method["agent"] = OJson{{"command", m.agent->command},
+                              {"working_dir", m.agent->working_dir},
+                              {"timeout_ms", m.agent->timeout_ms},
+                              {"params", OJson::parse(m.agent->params_json)}};
     }
     j["methods"].push_back(method);
   }

@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "agent/plugin_agent.h"
+#include "agent/process_agent.h"
 #include "perception/pose_estimator.h"
 #include "render/png_writer.h"
 #include "render/renderer.h"
@@ -259,11 +260,15 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
   try {
     const MethodSpec* spec = nullptr;
     for (const MethodSpec& m : s.methods) spec = m.name == method ? &m : spec;
-    std::unique_ptr<Agent> agent =
-        spec && spec->agent
-            ? MakePluginAgent(spec->agent->plugin, PluginTrial{s.task, method, r.instance, spec->agent->params_json,
-                                                               r.trial, r.seed})
-            : task.MakeAgent(method, s, inst, d, estimator != nullptr);
+    std::unique_ptr<Agent> agent;
+    if (spec && spec->agent) {
+      const ExternalAgentSpec& e = *spec->agent;
+      const PluginTrial trial{s.task, method, r.instance, e.params_json, r.trial, r.seed};
+      agent = e.plugin.empty() ? MakeProcessAgent(ProcessCommand{e.command, e.working_dir, e.timeout_ms}, trial)
+                               : MakePluginAgent(e.plugin, trial);
+    } else {
+      agent = task.MakeAgent(method, s, inst, d, estimator != nullptr);
+    }
     if (fault) agent = std::make_unique<FaultInjectingAgent>(std::move(agent), *fault);
     const TrialOutcome out = task.Run(t, robot, *agent, hook, &r);
     r.success = out.success;

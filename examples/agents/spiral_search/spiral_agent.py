@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""A spiral-search peg insertion, written from scratch as a kpam2 process agent (the line-JSON
+protocol of examples/agents/README.md; the standard library and numpy only).
+
+  "agent": {"command": ["python3", "spiral_agent.py"], "params": {...}}
+
+Phases, all as impedance commands on the held keypoint in the nominal frame N (the perceived
+hole_top: z out of the hole):
+  descend  the reference goes down at descend_mps until the keypoint lags it by contact_lag_m
+           (the tip rests on the fixture);
+  spiral   pressing press_m below the contact height, the reference runs an Archimedean spiral
+           (pitch_m per turn, at spiral_mps) around the contact point until the keypoint drops
+           drop_m below the contact height (the tip found the opening);
+  insert   the reference goes down at insert_mps to depth_m; done there.
+Every number can be set in "params".
+"""
+import json
+import math
+import sys
+
+import numpy as np
+
+DEFAULTS = {
+    "descend_mps": 0.01,
+    "contact_lag_m": 0.0015,
+    "press_m": 0.004,
+    "pitch_m": 0.0004,
+    "spiral_mps": 0.015,
+    "max_radius_m": 0.004,
+    "drop_m": 0.0003,
+    "insert_mps": 0.01,
+    "depth_m": 0.018,
+    "stiffness_N_per_m": 1000.0,
+    "damping_Ns_per_m": 60.0,
+    "rotational_stiffness_Nm_per_rad": 3.0,  # soft: the contact aligns the peg with the hole
+    "rotational_damping_Nms_per_rad": 0.3,
+}
+
+
+class Spiral:
+    def __init__(self, params):
+        self.p = dict(DEFAULTS)
+        self.p.update(params or {})
+        self.phase = "descend"
+        self.start = None     # the first keypoint pose in N (4x4)
+        self.z_ref = None
+        self.contact = None   # (x, y, z) where the tip came to rest
+        self.theta = 0.0
+
+    def command(self, xyz, done=False):
+        X = self.start.copy()
+        X[:3, 3] = xyz
+        k, d = self.p["stiffness_N_per_m"], self.p["damping_Ns_per_m"]
+        kr, dr = self.p["rotational_stiffness_Nm_per_rad"], self.p["rotational_damping_Nms_per_rad"]
+        return {"type": "impedance", "X_NK_ref": X.flatten(order="F").tolist(),
+                "V_NK": [0.0] * 6, "F_K": [0.0] * 6,
+                "stiffness": [kr, kr, kr, k, k, k], "damping": [dr, dr, dr, d, d, d],
+                "done": done, "phase": self.phase}
+
+    def step(self, m):
+        X = np.array(m["keypoints"][0]["X_NK"], dtype=float).reshape((4, 4), order="F")
+        p = X[:3, 3]
+        dt = m["dt"]
+        if self.start is None:
+            self.start = X
+            self.z_ref = p[2]
+        if self.phase == "descend":
+            self.z_ref -= self.p["descend_mps"] * dt
+            if p[2] - self.z_ref > self.p["contact_lag_m"]:
+                self.phase = "spiral"
+                self.contact = p.copy()
+            return self.command([self.start[0, 3], self.start[1, 3], self.z_ref])
+        if self.phase == "spiral":
+            if p[2] < self.contact[2] - self.p["drop_m"]:
+                self.phase = "insert"
+                self.z_ref = p[2]
+                self.hole_xy = p[:2].copy()
+            else:
+                b = self.p["pitch_m"] / (2 * math.pi)
+                r = b * self.theta
+                if r > self.p["max_radius_m"]:
+                    self.theta, r = 0.0, 0.0  # start the spiral again
+                self.theta += self.p["spiral_mps"] * dt / max(r, 2 * b)
+                x = self.contact[0] + r * math.cos(self.theta)
+                y = self.contact[1] + r * math.sin(self.theta)
+                return self.command([x, y, self.contact[2] - self.p["press_m"]])
+        # insert
+        self.z_ref = max(self.z_ref - self.p["insert_mps"] * dt, -self.p["depth_m"])
+        done = bool(p[2] < -self.p["depth_m"] + 0.002)
+        return self.command([self.hole_xy[0], self.hole_xy[1], self.z_ref - 0.002], done)
+
+
+def reply(obj):
+    sys.stdout.write(json.dumps(obj) + "\n")
+    sys.stdout.flush()
+
+
+def main():
+    agent = None
+    for line in sys.stdin:
+        m = json.loads(line)
+        kind = m.get("type")
+        if kind == "hello":
+            reply({"protocol": 1})
+        elif kind == "start":
+            agent = Spiral(m.get("params"))
+            reply({"ok": True})
+        elif kind == "step":
+            reply(agent.step(m))
+        elif kind == "end":
+            agent = None
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
