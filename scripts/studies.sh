@@ -40,6 +40,30 @@ for s in scenarios/studies/*.json; do
   timing+=("| \`$name\` | $(( $(date +%s) - t0 )) |")
 done
 
+# A method from outside the harness beside the paper's: the Python spiral search
+# (examples/agents/spiral_search, over the process protocol) on the paper peg-hole scenario's
+# draws; its Table I row and McNemar p are in the run's table.md.
+name=peg_hole_spiral_agent
+runs+=("$out/$name")
+if wanted "$name"; then
+  echo "studies: the Python spiral search on the paper peg-hole draws -> $out/$name"
+  t0=$(date +%s)
+  mkdir -p "$out/$name"
+  "$py" - scenarios/paper/peg_hole.json "$out/$name/scenario.json" "$py" "$PWD/examples/agents/spiral_search/spiral_agent.py" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["name"] = "peg_hole_spiral_agent"
+j["description"] = ("The paper peg-hole scenario (its instances, draws and noise; scenarios/paper/peg_hole.json) "
+                    "with a fourth method: the spiral-search agent of examples/agents/spiral_search, a Python "
+                    "program over the process protocol, not tuned on these draws.")
+j["methods"].append({"name": "spiral_search", "trials": 45,
+                     "agent": {"command": [sys.argv[3], sys.argv[4]], "params": {}}})
+json.dump(j, open(sys.argv[2], "w"), indent=2)
+PY
+  build/kpam2 run "$out/$name/scenario.json" --out "$out/$name" -j "$jobs" --overwrite --quiet >/dev/null
+  timing+=("| \`$name\` | $(( $(date +%s) - t0 )) |")
+fi
+
 # study NAME SCENARIO TITLE ABOUT [SWEEP ARGS…] [-- METHOD=RATE …]: the sweep into $out/NAME, its
 # plots (a dashed line at each paper rate); its section of SUMMARY.md is written at the end.
 study() {
