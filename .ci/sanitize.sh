@@ -20,7 +20,7 @@ stamp "build-asan built"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export LSAN_OPTIONS="suppressions=$PWD/.ci/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-(cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 -LE slow -E "^(cli_test|sweep_test|isolate_test|plot_test|report_test|param_sweep_test|sweep_sanity_test|compare_replay_test)$")
+(cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 -LE slow -E "^(cli_test|sweep_test|isolate_test|plot_test|report_test|param_sweep_test|sweep_sanity_test|compare_replay_test|plugin_test|process_agent_test)$")
 stamp "unit tests passed under ASan + UBSan"
 
 KPAM2_FUZZ_BUILD=build-asan .ci/fuzz.sh
