@@ -17,11 +17,16 @@ struct AgentInput {
   double dt_s = 1e-3;                         // control period
   std::vector<OrientedKeypoint> keypoints_N;  // X_NK of each perceived keypoint
   Vector6 F_K_K = Vector6::Zero();            // wrench at the primary keypoint, in K
+  // Also measured, for agents that want them (the paper's agents do not): the raw wrist reading
+  // [τ; f] at the sensor frame S, in S, and the arm's joint positions and velocities.
+  Vector6 F_S_S = Vector6::Zero();
+  VectorX q, v;
 };
 
 struct AgentOutput {
   KeypointCommand command_N;  // twist/wrench (and impedance reference) expressed in N
   bool done = false;          // the agent considers the task finished
+  bool give_up = false;       // the agent stops: the trial ends now, scored from where things are
   std::string phase;          // for logs: the agent's current phase
 };
 

@@ -22,6 +22,7 @@ extern "C" {
 #define KPAM2_MAX_KEYPOINTS 8
 #define KPAM2_NAME_LEN 32
 #define KPAM2_ERROR_LEN 256
+#define KPAM2_MAX_JOINTS 16
 
 typedef struct {
   char name[KPAM2_NAME_LEN]; /* e.g. "peg_end", "hole_top" (NUL-terminated) */
@@ -34,6 +35,10 @@ typedef struct {
   int num_keypoints;         /* the held keypoint first, then the fixture's */
   kpam2_keypoint keypoints[KPAM2_MAX_KEYPOINTS];
   double F_K_K[6];           /* the wrist reading re-expressed at the held keypoint, in K */
+  double F_S_S[6];           /* the raw wrist reading at the sensor frame S, in S (optional input) */
+  int num_joints;            /* the arm's joints (and fingers), at most KPAM2_MAX_JOINTS */
+  double q[KPAM2_MAX_JOINTS]; /* joint positions (rad, m) (optional input) */
+  double v[KPAM2_MAX_JOINTS]; /* joint velocities (optional input) */
 } kpam2_agent_input;
 
 enum { KPAM2_COMMAND_TWIST = 0, KPAM2_COMMAND_WRENCH = 1, KPAM2_COMMAND_IMPEDANCE = 2 };
@@ -45,7 +50,8 @@ typedef struct {
   double X_NK_ref[16];       /* impedance: reference pose of the held keypoint in N */
   double stiffness[6];       /* impedance gains along N's axes, [rot (N·m/rad); trans (N/m)]; < 0: default */
   double damping[6];         /* [N·m·s/rad; N·s/m]; < 0: the controller's default */
-  int done;                  /* nonzero: the agent considers the task finished */
+  int done;                  /* nonzero: the agent considers the task finished (the trial settles, is scored) */
+  int give_up;               /* nonzero: the agent stops; the trial ends now, scored from where things are */
   char phase[KPAM2_NAME_LEN]; /* for logs (NUL-terminated) */
 } kpam2_agent_output;
 

@@ -78,7 +78,15 @@ class PluginAgent final : public Agent {
       std::strncpy(a.keypoints[k].name, in.keypoints_N[k].name.c_str(), KPAM2_NAME_LEN - 1);
       ToArray(in.keypoints_N[k].X_WK, a.keypoints[k].X_NK);
     }
-    for (int i = 0; i < 6; ++i) a.F_K_K[i] = in.F_K_K[i];
+    for (int i = 0; i < 6; ++i) {
+      a.F_K_K[i] = in.F_K_K[i];
+      a.F_S_S[i] = in.F_S_S[i];
+    }
+    a.num_joints = static_cast<int>(std::min<Eigen::Index>(in.q.size(), KPAM2_MAX_JOINTS));
+    for (int i = 0; i < a.num_joints; ++i) {
+      a.q[i] = in.q[i];
+      a.v[i] = i < in.v.size() ? in.v[i] : 0.0;
+    }
     kpam2_agent_output o{};
     char error[KPAM2_ERROR_LEN] = {0};
     if (lib_.step(agent_, &a, &o, error) != 0) {
@@ -106,6 +114,7 @@ class PluginAgent final : public Agent {
     o.phase[KPAM2_NAME_LEN - 1] = '\0';
     out.phase = o.phase;
     out.done = o.done != 0;
+    out.give_up = o.give_up != 0;
     return out;
   }
 

@@ -185,6 +185,9 @@ class ProcessAgent final : public Agent {
     }
     m["keypoints"] = kps;
     m["F_K_K"] = Array(in.F_K_K.data(), 6);
+    m["F_S_S"] = Array(in.F_S_S.data(), 6);
+    m["q"] = Array(in.q.data(), static_cast<int>(in.q.size()));
+    m["v"] = Array(in.v.data(), static_cast<int>(in.v.size()));
     const Json a = child_->Ask(m);
     AgentOutput out;
     KeypointCommand& c = out.command_N;
@@ -208,6 +211,7 @@ class ProcessAgent final : public Agent {
       c.X_WK_ref.matrix() = X;
     }
     out.done = a.value("done", false);
+    out.give_up = a.value("give_up", false);
     out.phase = a.value("phase", "");
     return out;
   }

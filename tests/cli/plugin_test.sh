@@ -72,7 +72,9 @@ scenario "$tmp/faulty.json" '[{"name": "closed_loop", "trials": 1},
   {"name": "fails_create", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "create"}}},
   {"name": "fails_step", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "step"}}},
   {"name": "returns_nan", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "nan"}}},
-  {"name": "holds", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "none"}}}]'
+  {"name": "holds", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "none"}}},
+  {"name": "gives_up", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "give_up"}}},
+  {"name": "reads_inputs", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "inputs"}}}]'
 check 0 "a run with misbehaving plug-ins finishes" "$kpam2" run "$tmp/faulty.json" --out "$tmp/faulty" --quiet --render none
 for m in fails_create fails_step returns_nan; do
   grep "\"method\":\"$m\"" "$tmp/faulty/trials.jsonl" | grep -q '"failure":"agent_error"' && ok "$m: agent_error" ||
@@ -83,6 +85,13 @@ grep '"method":"fails_step"' "$tmp/faulty/trials.jsonl" | grep -q "asked to fail
 grep '"method":"holds"' "$tmp/faulty/trials.jsonl" | grep -q '"failure":"no_overlap"\|"failure":"timeout"\|"success":false' &&
   ok "an agent that only holds does not insert (physics decides)" || bad "holds: $(grep '"method":"holds"' "$tmp/faulty/trials.jsonl" | cut -c1-300)"
 grep -q "agent error" "$tmp/faulty/table.md" && ok "table.md counts agent errors" || bad "table.md lacks agent errors"
+"$py" - "$tmp/faulty/trials.jsonl" <<'PY' && ok "an agent that gives up ends its trial at once, scored by the physics" || bad "give_up"
+import json, sys
+r = [json.loads(l) for l in open(sys.argv[1]) if '"method":"gives_up"' in l][0]
+sys.exit(0 if r["sim_time_s"] < 0.3 and r["failure"] != "agent_error" else 1)
+PY
+grep '"method":"reads_inputs"' "$tmp/faulty/trials.jsonl" | grep -q agent_error && bad "the optional inputs (joints, raw wrench) missing" ||
+  ok "the agent gets the joint state and the raw wrist reading"
 
 scenario "$tmp/segv.json" '[{"name": "closed_loop", "trials": 1},
   {"name": "segfaults", "trials": 1, "agent": {"plugin": "'"$faulty"'", "params": {"fail": "segv"}}}]'

@@ -229,6 +229,9 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
         in.dt_s = period_s;
         for (const auto& k : p.keypoints) in.keypoints_N.push_back({k.name, X_NW * k.X_WK});
         in.F_K_K = p.F_K_K;
+        in.F_S_S = r.F_S_S;
+        in.q = r.robot.q;
+        in.v = r.robot.v;
         a = agent.Step(in);
         out.last_phase = a.phase;
         const KeypointCommand cmd_W = ToWorld(fixture.X_WK, a.command_N);
@@ -289,6 +292,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
         out.detail = JointAtLimit(robot, q, arm);
         break;
       }
+      if (a.give_up) break;
       if (a.done && done_at < 0) done_at = world.time_s();
       if (done_at >= 0 && world.time_s() - done_at > c.hold_after_done_s) break;
     }

@@ -1,6 +1,8 @@
 // A plug-in agent for the tests (tests/cli/plugin_test.sh) that misbehaves as its params say:
-// {"fail": "create" | "step" | "nan" | "segv" | "none"}; "none" holds the keypoint where it
-// starts (an impedance command at the first pose) and says done after 0.2 s. Built with
+// {"fail": "create" | "step" | "nan" | "segv" | "give_up" | "inputs" | "none"}; "none" holds the
+// keypoint where it starts (an impedance command at the first pose) and says done after 0.2 s;
+// "give_up" gives up after 0.05 s; "inputs" fails unless it gets the arm's joints and a raw wrist
+// reading that carries the held object's weight. Built with
 // -DKPAM2_TEST_ABI_VERSION=N it reports that ABI version instead.
 #include <cmath>
 #include <csignal>
@@ -26,7 +28,7 @@ extern "C" int kpam2_agent_abi_version(void) { return KPAM2_TEST_ABI_VERSION; }
 extern "C" void* kpam2_agent_create(const kpam2_trial_info* info, char* error) {
   const std::string params = info->params_json;
   auto* a = new Faulty;
-  for (const char* kind : {"create", "step", "nan", "segv"}) {
+  for (const char* kind : {"create", "step", "nan", "segv", "give_up", "inputs"}) {
     if (params.find(std::string("\"fail\":\"") + kind + "\"") != std::string::npos) a->fail = kind;
   }
   if (a->fail == "create") {
@@ -48,6 +50,14 @@ extern "C" int kpam2_agent_step(void* agent, const kpam2_agent_input* in, kpam2_
     return 1;
   }
   if (a->fail == "segv" && in->time_s > 0.05) std::raise(SIGSEGV);
+  if (a->fail == "inputs") {
+    const double f = std::sqrt(in->F_S_S[3] * in->F_S_S[3] + in->F_S_S[4] * in->F_S_S[4] + in->F_S_S[5] * in->F_S_S[5]);
+    if (in->num_joints < 7 || !(f > 0.5)) {
+      std::strncpy(error, "no joint state or raw wrist reading", KPAM2_ERROR_LEN - 1);
+      return 1;
+    }
+  }
+  out->give_up = a->fail == "give_up" && in->time_s > 0.05;
   out->type = KPAM2_COMMAND_IMPEDANCE;
   std::memcpy(out->X_NK_ref, a->X0, sizeof a->X0);
   for (int i = 0; i < 6; ++i) {
