@@ -49,7 +49,8 @@ find_package(Threads REQUIRED)
 execute_process(COMMAND git rev-parse --short=12 HEAD
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE KPAM2_GIT_REV
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-execute_process(COMMAND git status --porcelain --untracked-files=no
+# Dirty: a tracked source differs from the commit (results/, the outputs being re-made, do not count).
+execute_process(COMMAND git status --porcelain --untracked-files=no -- . :!results
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE KPAM2_GIT_DIRTY
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT KPAM2_GIT_REV)
