@@ -17,16 +17,7 @@ source "$(dirname "$0")/test_lib.sh"
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 
-# scenario OUT METHODS_JSON: the smoke peg-hole scenario (4 closed-loop trials) with these methods.
-scenario() {
-  "$py" - "$root/scenarios/smoke/peg_hole_short.json" "$1" "$2" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1]))
-j["methods"] = json.loads(sys.argv[3])
-j["name"] = "plugin_test"
-json.dump(j, open(sys.argv[2], "w"), indent=2)
-PY
-}
+scenario() { smoke_with_methods "$@"; }  # OUT METHODS_JSON (test_lib.sh)
 # the records of METHOD in RUN_DIR, without id and method
 records() {
   "$py" - "$1/trials.jsonl" "$2" <<'PY'

@@ -14,15 +14,7 @@ source "$(dirname "$0")/test_lib.sh"
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 
-scenario() {  # OUT METHODS_JSON: the smoke peg-hole scenario with these methods
-  "$py" - "$root/scenarios/smoke/peg_hole_short.json" "$1" "$2" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1]))
-j["methods"] = json.loads(sys.argv[3])
-j["name"] = "process_agent_test"
-json.dump(j, open(sys.argv[2], "w"), indent=2)
-PY
-}
+scenario() { smoke_with_methods "$@"; }  # OUT METHODS_JSON (test_lib.sh)
 
 spiral="$root/examples/agents/spiral_search/spiral_agent.py"
 scenario "$tmp/spiral.json" '[{"name": "closed_loop", "trials": 4},
