@@ -2,7 +2,7 @@
 # What an external agent costs per control step (1 kHz): the smoke peg-hole scenario's trials run
 # with the built-in closed loop, the same agent behind the plug-in ABI
 # (build/agents/libkpam2_insertion_plugin.so) and the Python spiral search over the process
-# protocol (examples/agents/spiral_search), single-threaded, --render none. Per method: the
+# protocol (examples/agents/spiral_search; binary frames, and JSON lines as python_json), single-threaded, --render none. Per method: the
 # control steps (simulated time / 1 ms), the wall time per step, and the harness's share of it
 # (wall minus the time inside World::Step, from timing.jsonl) — for the Python agent that share
 # includes its own work. Target: a 1 kHz Python agent's wall time per step at most 2x the
@@ -24,7 +24,8 @@ n = j["methods"][0]["trials"]
 j["name"] = "agent_overhead"
 j["methods"] = [{"name": "closed_loop", "trials": n},
                 {"name": "plugin", "trials": n, "agent": {"plugin": sys.argv[3]}},
-                {"name": "python", "trials": n, "agent": {"command": [sys.argv[4], sys.argv[5]]}}]
+                {"name": "python", "trials": n, "agent": {"command": [sys.argv[4], sys.argv[5]]}},
+                {"name": "python_json", "trials": n, "agent": {"command": [sys.argv[4], sys.argv[5], "--json"]}}]
 json.dump(j, open(sys.argv[2], "w"))
 PY
 for r in $(seq "$rounds"); do
@@ -46,9 +47,10 @@ for r in range(1, rounds + 1):
         per = (w / n * 1e6, h / n * 1e6, n)
         if m not in best or per[0] < best[m][0]:
             best[m] = per
-for m in ("closed_loop", "plugin", "python"):
+for m in ("closed_loop", "plugin", "python", "python_json"):
     w, h, n = best[m]
     print(f"agent_overhead: {m:12s} {n:6d} steps, {w:6.1f} us/step wall, {h:6.1f} us/step outside World::Step")
 ratio = best["python"][0] / best["closed_loop"][0]
-print(f"agent_overhead: the Python agent's wall per step is {ratio:.2f}x the built-in's (target <= 2x)")
+print(f"agent_overhead: the Python agent's wall per step is {ratio:.2f}x the built-in's (target <= 2x; binary framing)")
+print(f"agent_overhead: with the JSON framing {best['python_json'][0] / best['closed_loop'][0]:.2f}x")
 PY

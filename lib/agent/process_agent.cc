@@ -21,6 +21,21 @@ namespace {
 
 using Json = nlohmann::json;
 
+// Bytes an agent wrote, fit for a message: printable ASCII as it is, the rest escaped.
+std::string Printable(const std::string& bytes) {
+  std::string out;
+  for (unsigned char c : bytes) {
+    if (c >= 0x20 && c < 0x7f) {
+      out.push_back(static_cast<char>(c));
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  return out;
+}
+
 // One child process and its pipes.
 class Child {
  public:
@@ -71,8 +86,9 @@ class Child {
 
   bool alive() const { return alive_; }
 
-  void Send(const std::string& line) {
-    const std::string text = line + "\n";
+  void Send(const std::string& line) { Write(line + "\n"); }
+
+  void Write(const std::string& text) {
     size_t done = 0;
     while (done < text.size()) {
       const ssize_t n = ::write(to_, text.data() + done, text.size() - done);
@@ -85,13 +101,83 @@ class Child {
   // The next line, within the timeout.
   std::string Receive() {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms_);
+    size_t nl;
+    while ((nl = buffer_.find('\n')) == std::string::npos) Fill(deadline);
+    std::string line = buffer_.substr(0, nl);
+    buffer_.erase(0, nl + 1);
+    return line;
+  }
+
+  // A message: one JSON line, or with the binary framing a frame "JSON" + length + text.
+  void SendText(const std::string& text) {
+    if (binary_) {
+      SendFrame("JSON", text.data(), text.size());
+    } else {
+      Send(text);
+    }
+  }
+
+  // One frame (the binary framing): a 4-byte tag, the payload's byte count as a little-endian
+  // uint32, the payload.
+  void SendFrame(const char* tag, const void* payload, size_t bytes) {
+    std::string frame(tag, 4);
+    const uint32_t n = static_cast<uint32_t>(bytes);
+    for (int i = 0; i < 4; ++i) frame.push_back(static_cast<char>((n >> (8 * i)) & 0xff));
+    frame.append(static_cast<const char*>(payload), bytes);
+    Write(frame);
+  }
+
+  // The next frame's tag and payload, within the timeout.
+  std::pair<std::string, std::string> ReceiveFrame() {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms_);
+    while (buffer_.size() < 8) Fill(deadline);
+    std::string tag = buffer_.substr(0, 4);
+    uint32_t n = 0;
+    for (int i = 0; i < 4; ++i) n |= static_cast<uint32_t>(static_cast<unsigned char>(buffer_[4 + i])) << (8 * i);
+    if (tag != "JSON" && tag != "CMND") Fail("the agent answered with a frame tagged \"" + Printable(tag) + "\", not JSON or CMND");
+    if (n > (1u << 20)) Fail("the agent's frame claims " + std::to_string(n) + " bytes");
+    while (buffer_.size() < 8 + n) Fill(deadline);
+    std::string payload = buffer_.substr(8, n);
+    buffer_.erase(0, 8 + n);
+    return {tag, payload};
+  }
+
+  Json Ask(const Json& message) {
+    SendText(message.dump());
+    std::string line;
+    if (binary_) {
+      auto [tag, payload] = ReceiveFrame();
+      if (tag != "JSON") Fail("the agent answered a " + message.value("type", std::string()) + " message with a " + tag + " frame");
+      line = std::move(payload);
+    } else {
+      line = Receive();
+    }
+    return Parse(line);
+  }
+
+  // An answer in JSON: an object, or the agent's error.
+  Json Parse(const std::string& line) {
+    Json answer = Json::parse(line, nullptr, false);
+    if (!answer.is_object()) Fail("the agent answered with what is not a JSON object: " + Printable(line.substr(0, 200)));
+    if (answer.contains("error")) {
+      const Json& e = answer.at("error");
+      throw AgentError("the agent reported: " + (e.is_string() ? e.get<std::string>() : e.dump()));
+    }
+    return answer;
+  }
+
+  void set_binary(bool binary) { binary_ = binary; }
+  bool binary() const { return binary_; }
+
+  [[noreturn]] void Fail(const std::string& why) {
+    alive_ = false;
+    throw AgentError(why);
+  }
+
+ private:
+  // Reads what the agent has written so far into the buffer, waiting until the deadline.
+  void Fill(std::chrono::steady_clock::time_point deadline) {
     for (;;) {
-      const size_t nl = buffer_.find('\n');
-      if (nl != std::string::npos) {
-        std::string line = buffer_.substr(0, nl);
-        buffer_.erase(0, nl + 1);
-        return line;
-      }
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) Fail("the agent did not answer within " + std::to_string(timeout_ms_) + " ms");
       pollfd p{from_, POLLIN, 0};
@@ -103,33 +189,31 @@ class Child {
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) Fail("the agent process exited");
       buffer_.append(chunk, static_cast<size_t>(n));
+      return;
     }
   }
 
-  Json Ask(const Json& message) {
-    Send(message.dump());
-    const std::string line = Receive();
-    Json answer = Json::parse(line, nullptr, false);
-    if (!answer.is_object()) Fail("the agent answered with what is not a JSON object: " + line.substr(0, 200));
-    if (answer.contains("error")) {
-      const Json& e = answer.at("error");
-      throw AgentError("the agent reported: " + (e.is_string() ? e.get<std::string>() : e.dump()));
-    }
-    return answer;
-  }
-
-  [[noreturn]] void Fail(const std::string& why) {
-    alive_ = false;
-    throw AgentError(why);
-  }
-
- private:
+  bool binary_ = false;
   int timeout_ms_;
   pid_t pid_ = -1;
   int to_ = -1, from_ = -1;
   std::string buffer_;
   bool alive_ = true;
 };
+
+// Says hello: the protocol version, and the framing the agent chose for the steps ("json", the
+// default, or "binary"). Returns "" or why the agent cannot be used.
+std::string Hello(Child& c) {
+  const Json hello = c.Ask(Json{{"type", "hello"}, {"protocol", kAgentProtocolVersion}, {"framings", {"json", "binary"}}});
+  if (hello.value("protocol", -1) != kAgentProtocolVersion)
+    return "the agent speaks protocol " + hello.value("protocol", Json(nullptr)).dump() + "; this kpam2 speaks " +
+           std::to_string(kAgentProtocolVersion);
+  const Json framing = hello.value("framing", Json("json"));
+  if (framing != "json" && framing != "binary")
+    return "the agent asks for the framing " + framing.dump() + "; this kpam2 speaks \"json\" and \"binary\"";
+  c.set_binary(framing == "binary");
+  return "";
+}
 
 // This thread's processes, by command (a process is one worker's: trials run one at a time on it).
 std::shared_ptr<Child> ThreadChild(const ProcessCommand& command) {
@@ -138,10 +222,8 @@ std::shared_ptr<Child> ThreadChild(const ProcessCommand& command) {
   if (!c || !c->alive()) {
     c.reset();
     c = std::make_shared<Child>(command.argv, command.working_dir, command.timeout_ms);
-    const Json hello = c->Ask(Json{{"type", "hello"}, {"protocol", kAgentProtocolVersion}});
-    if (hello.value("protocol", -1) != kAgentProtocolVersion)
-      c->Fail("the agent speaks protocol " + hello.value("protocol", Json(nullptr)).dump() + ", kpam2 " +
-              std::to_string(kAgentProtocolVersion));
+    const std::string why = Hello(*c);
+    if (!why.empty()) c->Fail(why);
   }
   return c;
 }
@@ -171,12 +253,70 @@ class ProcessAgent final : public Agent {
   explicit ProcessAgent(std::shared_ptr<Child> child) : child_(std::move(child)) {}
   ~ProcessAgent() override {
     try {
-      if (child_->alive()) child_->Send(Json{{"type", "end"}}.dump());
+      if (child_->alive()) child_->SendText(Json{{"type", "end"}}.dump());
     } catch (const AgentError&) {
     }
   }
 
-  AgentOutput Step(const AgentInput& in) override {
+  AgentOutput Step(const AgentInput& in) override { return child_->binary() ? BinaryStep(in) : JsonStep(in); }
+
+ private:
+  // The binary framing's step (examples/agents/README.md): a STEP frame of little-endian doubles
+  // t, dt, the keypoint count, each X_NK (16, column-major), F_K_K, F_S_S, the joint count, q, v;
+  // the answer a CMND frame of doubles type (0 twist, 1 wrench, 2 impedance), done, give_up,
+  // V_NK, F_K, stiffness, damping, X_NK_ref, then the phase's UTF-8 bytes.
+  AgentOutput BinaryStep(const AgentInput& in) {
+    std::vector<double> m{in.time_s, in.dt_s, static_cast<double>(in.keypoints_N.size())};
+    for (const auto& k : in.keypoints_N) {
+      const Eigen::Matrix4d X = k.X_WK.matrix();
+      m.insert(m.end(), X.data(), X.data() + 16);
+    }
+    m.insert(m.end(), in.F_K_K.data(), in.F_K_K.data() + 6);
+    m.insert(m.end(), in.F_S_S.data(), in.F_S_S.data() + 6);
+    m.push_back(static_cast<double>(in.q.size()));
+    m.insert(m.end(), in.q.data(), in.q.data() + in.q.size());
+    m.insert(m.end(), in.v.data(), in.v.data() + in.v.size());
+    child_->SendFrame("STEP", m.data(), m.size() * sizeof(double));
+    auto [tag, payload] = child_->ReceiveFrame();
+    if (tag == "JSON") {
+      child_->Parse(payload);  // throws the agent's error
+      child_->Fail("the agent answered a step with a JSON frame that is not an error");
+    }
+    constexpr size_t kNumbers = 3 + 4 * 6 + 16;
+    if (payload.size() < kNumbers * sizeof(double))
+      child_->Fail("the agent's CMND frame has " + std::to_string(payload.size()) + " bytes, fewer than " +
+                   std::to_string(kNumbers * sizeof(double)));
+    double a[kNumbers];
+    std::memcpy(a, payload.data(), sizeof a);
+    for (size_t i = 0; i < kNumbers; ++i)
+      if (!std::isfinite(a[i])) throw AgentError("the agent returned a non-finite number (CMND double " + std::to_string(i) + ")");
+    AgentOutput out;
+    KeypointCommand& c = out.command_N;
+    if (a[0] == 0) {
+      c.type = KeypointCommand::Type::kTwist;
+    } else if (a[0] == 1) {
+      c.type = KeypointCommand::Type::kWrench;
+    } else if (a[0] == 2) {
+      c.type = KeypointCommand::Type::kImpedance;
+    } else {
+      child_->Fail("the agent's CMND type is " + std::to_string(a[0]) + ", not 0 (twist), 1 (wrench) or 2 (impedance)");
+    }
+    out.done = a[1] != 0;
+    out.give_up = a[2] != 0;
+    std::memcpy(c.V_WK_W.data(), a + 3, 6 * sizeof(double));
+    std::memcpy(c.F_K_W.data(), a + 9, 6 * sizeof(double));
+    std::memcpy(c.stiffness.data(), a + 15, 6 * sizeof(double));
+    std::memcpy(c.damping.data(), a + 21, 6 * sizeof(double));
+    if (c.type == KeypointCommand::Type::kImpedance) {
+      Eigen::Matrix4d X;
+      std::memcpy(X.data(), a + 27, 16 * sizeof(double));
+      c.X_WK_ref.matrix() = X;
+    }
+    out.phase = Printable(payload.substr(kNumbers * sizeof(double)));
+    return out;
+  }
+
+  AgentOutput JsonStep(const AgentInput& in) {
     Json m{{"type", "step"}, {"t", in.time_s}, {"dt", in.dt_s}};
     Json kps = Json::array();
     for (const auto& k : in.keypoints_N) {
@@ -216,7 +356,6 @@ class ProcessAgent final : public Agent {
     return out;
   }
 
- private:
   std::shared_ptr<Child> child_;
 };
 
@@ -226,10 +365,8 @@ std::string CheckAgentProcess(const ProcessCommand& command) {
   if (command.argv.empty() || command.argv[0].empty()) return "expected a command: a non-empty array of strings";
   try {
     Child c(command.argv, command.working_dir, command.timeout_ms);
-    const Json hello = c.Ask(Json{{"type", "hello"}, {"protocol", kAgentProtocolVersion}});
-    if (hello.value("protocol", -1) != kAgentProtocolVersion)
-      return "the agent speaks protocol " + hello.value("protocol", Json(nullptr)).dump() + "; this kpam2 speaks " +
-             std::to_string(kAgentProtocolVersion);
+    const std::string why = Hello(c);
+    if (!why.empty()) return why;
   } catch (const AgentError& e) {
     return std::string("the agent process \"") + command.argv[0] + "\" did not start the protocol: " + e.what();
   }

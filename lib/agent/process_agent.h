@@ -1,7 +1,9 @@
 // An agent in another process (examples/agents/README.md, "The process protocol"): one line of
-// JSON per message over the child's stdin and stdout. The process is started once per worker
-// thread and command, and reused across trials; a trial starts with a "start" message and ends
-// with "end". What crosses is what the plug-in ABI carries (agent/kpam2_agent_abi.h).
+// JSON per message over the child's stdin and stdout, or, when the agent asks for it at the
+// hello, binary frames (a tag, a length, the payload: doubles for the control steps). The
+// process is started once per worker thread and command, and reused across trials; a trial
+// starts with a "start" message and ends with "end". What crosses is what the plug-in ABI
+// carries (agent/kpam2_agent_abi.h).
 #pragma once
 
 #include <memory>

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""A spiral-search peg insertion, written from scratch as a kpam2 process agent (the line-JSON
-protocol of examples/agents/README.md; the standard library and numpy only).
+"""A spiral-search peg insertion, written from scratch as a kpam2 process agent (the
+protocol of examples/agents/README.md, binary frames for the steps unless started with --json;
+the standard library and numpy only).
 
   "agent": {"command": ["python3", "spiral_agent.py"], "params": {...}}
 
@@ -16,6 +17,7 @@ Every number can be set in "params".
 """
 import json
 import math
+import struct
 import sys
 
 import numpy as np
@@ -48,19 +50,16 @@ class Spiral:
         self.theta = 0.0
 
     def command(self, xyz, done=False):
+        """The impedance command: (reference pose X_NK_ref, stiffness, damping, done, phase)."""
         X = self.start.copy()
         X[:3, 3] = xyz
         k, d = self.p["stiffness_N_per_m"], self.p["damping_Ns_per_m"]
         kr, dr = self.p["rotational_stiffness_Nm_per_rad"], self.p["rotational_damping_Nms_per_rad"]
-        return {"type": "impedance", "X_NK_ref": X.flatten(order="F").tolist(),
-                "V_NK": [0.0] * 6, "F_K": [0.0] * 6,
-                "stiffness": [kr, kr, kr, k, k, k], "damping": [dr, dr, dr, d, d, d],
-                "done": done, "phase": self.phase}
+        return X, [kr, kr, kr, k, k, k], [dr, dr, dr, d, d, d], done, self.phase
 
-    def step(self, m):
-        X = np.array(m["keypoints"][0]["X_NK"], dtype=float).reshape((4, 4), order="F")
+    def step(self, dt, X):
+        """One control step: the period and the held keypoint's perceived pose in N (4x4)."""
         p = X[:3, 3]
-        dt = m["dt"]
         if self.start is None:
             self.start = X
             self.z_ref = p[2]
@@ -90,26 +89,79 @@ class Spiral:
         return self.command([self.hole_xy[0], self.hole_xy[1], self.z_ref - 0.002], done)
 
 
-def reply(obj):
-    sys.stdout.write(json.dumps(obj) + "\n")
-    sys.stdout.flush()
+class JsonFraming:
+    """One JSON line per message (the protocol's default framing)."""
+
+    def __init__(self):
+        self.inp, self.out = sys.stdin.buffer, sys.stdout.buffer
+
+    def receive(self):
+        line = self.inp.readline()
+        return json.loads(line) if line else None
+
+    def reply(self, obj):
+        self.out.write(json.dumps(obj).encode() + b"\n")
+        self.out.flush()
+
+    def command(self, c):
+        X, stiffness, damping, done, phase = c
+        self.reply({"type": "impedance", "X_NK_ref": X.flatten(order="F").tolist(),
+                    "stiffness": stiffness, "damping": damping, "done": done, "phase": phase})
+
+
+class BinaryFraming(JsonFraming):
+    """Frames: a 4-byte tag, a little-endian uint32 byte count, the payload. A STEP frame's doubles
+    are t, dt, the keypoint count, each X_NK (16, column-major), F_K_K, F_S_S, the joint count, q, v;
+    the answer, a CMND frame: type (2: impedance), done, give_up, V_NK, F_K, stiffness, damping,
+    X_NK_ref, then the phase's bytes. Other messages are JSON frames."""
+
+    def receive(self):
+        head = self.inp.read(8)
+        if len(head) < 8:
+            return None
+        tag, n = head[:4], struct.unpack("<I", head[4:])[0]
+        payload = self.inp.read(n)
+        if tag == b"JSON":
+            return json.loads(payload)
+        d = np.frombuffer(payload, dtype="<f8")
+        return {"type": "step", "dt": d[1], "X": d[3:19].reshape((4, 4), order="F")}
+
+    def frame(self, tag, payload):
+        self.out.write(tag + struct.pack("<I", len(payload)) + payload)
+        self.out.flush()
+
+    def reply(self, obj):
+        self.frame(b"JSON", json.dumps(obj).encode())
+
+    def command(self, c):
+        X, stiffness, damping, done, phase = c
+        head = [2.0, float(done), 0.0] + [0.0] * 12 + stiffness + damping
+        self.frame(b"CMND", np.concatenate([head, X.flatten(order="F")]).astype("<f8").tobytes() + phase.encode())
 
 
 def main():
+    """Started with "--json" the agent asks for the JSON framing of the steps, else the binary one."""
+    io = JsonFraming()
     agent = None
-    for line in sys.stdin:
-        m = json.loads(line)
+    while True:
+        m = io.receive()
+        if m is None:
+            return 0
         kind = m.get("type")
         if kind == "hello":
-            reply({"protocol": 1})
+            binary = "--json" not in sys.argv and "binary" in m.get("framings", [])
+            io.reply({"protocol": 1, "framing": "binary" if binary else "json"})
+            if binary:
+                io = BinaryFraming()
         elif kind == "start":
             agent = Spiral(m.get("params"))
-            reply({"ok": True})
+            io.reply({"ok": True})
         elif kind == "step":
-            reply(agent.step(m))
+            if "X" not in m:
+                m["X"] = np.array(m["keypoints"][0]["X_NK"], dtype=float).reshape((4, 4), order="F")
+            io.command(agent.step(m["dt"], m["X"]))
         elif kind == "end":
             agent = None
-    return 0
 
 
 if __name__ == "__main__":
