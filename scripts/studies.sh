@@ -49,15 +49,17 @@ if wanted "$name"; then
   echo "studies: the Python spiral search on the paper peg-hole draws -> $out/$name"
   t0=$(date +%s)
   mkdir -p "$out/$name"
-  "$py" - scenarios/paper/peg_hole.json "$out/$name/scenario.json" "$py" "$PWD/examples/agents/spiral_search/spiral_agent.py" <<'PY'
-import json, sys
+  "$py" - scenarios/paper/peg_hole.json "$out/$name/scenario.json" "$py" examples/agents/spiral_search/spiral_agent.py <<'PY'
+import json, os, sys
 j = json.load(open(sys.argv[1]))
+# The agent's path relative to the scenario's directory (where it runs): the same in any checkout.
+agent = os.path.relpath(sys.argv[4], os.path.dirname(os.path.abspath(sys.argv[2])))
 j["name"] = "peg_hole_spiral_agent"
 j["description"] = ("The paper peg-hole scenario (its instances, draws and noise; scenarios/paper/peg_hole.json) "
                     "with a fourth method: the spiral-search agent of examples/agents/spiral_search, a Python "
                     "program over the process protocol, not tuned on these draws.")
 j["methods"].append({"name": "spiral_search", "trials": 45,
-                     "agent": {"command": [sys.argv[3], sys.argv[4]], "params": {}}})
+                     "agent": {"command": [sys.argv[3], agent], "params": {}}})
 json.dump(j, open(sys.argv[2], "w"), indent=2)
 PY
   build/kpam2 run "$out/$name/scenario.json" --out "$out/$name" -j "$jobs" --overwrite --quiet >/dev/null

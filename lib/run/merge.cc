@@ -113,7 +113,7 @@ MergeResult MergeResultDirs(const MergeOptions& o) {
   const DirectoryLock lock(o.out_dir);
   check_out();
   RemoveResults(o.out_dir);
-  WriteFileAtomically(o.out_dir + "/scenario.resolved.json", WithoutShard(infos.front().scenario_text));
+  WriteFileAtomically(o.out_dir + "/scenario.resolved.json", WithoutShard(infos.front().scenario_text, infos.front().dir, o.out_dir));
   const std::vector<std::string> written = WriteCanonicalResults(o.out_dir, jobs, lines, timing);
   for (const ResultDirInfo& info : infos) CopyTree(info.dir, o.out_dir, "renders");
   CopyTree(infos.front().dir, o.out_dir, "objects");

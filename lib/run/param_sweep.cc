@@ -154,9 +154,9 @@ std::string ReadText(const std::string& path) {
   return text.str();
 }
 
-SweepManifest ManifestOf(const SweepPlan& plan, const Shard& shard) {
+SweepManifest ManifestOf(const SweepPlan& plan, const Shard& shard, const std::string& out_dir) {
   SweepManifest m;
-  m.scenario = fs::absolute(plan.spec.scenario_path).lexically_normal().string();
+  m.scenario = fs::absolute(plan.spec.scenario_path).lexically_normal().lexically_relative(fs::absolute(out_dir).lexically_normal()).string();
   m.scenario_name = plan.base.name;
   m.scenario_hash = ScenarioHash(plan.base);
   m.mode = plan.spec.mode;
@@ -228,7 +228,9 @@ SweepPlan PlanSweep(const SweepSpec& spec, const std::string& objects_dir, const
   plan.spec = spec;
   plan.base = LoadScenario(spec.scenario_path, objects_dir);
   if (!spec.methods.empty()) KeepMethods(spec.methods, "--methods", &plan.base);
-  OrderedJson resolved = OrderedJson::parse(ResolvedScenarioJson(plan.base));
+  // Every point's scenario.json is out_dir/points/NAME/scenario.json: the files it names relative
+  // to a point's directory.
+  OrderedJson resolved = OrderedJson::parse(ResolvedScenarioJson(plan.base, out_dir + "/points/point"));
   resolved.erase("kpam2");
 
   // The axes, checked against the base.
@@ -317,7 +319,7 @@ bool IsSweepDir(const std::string& dir) { return fs::exists(dir + "/sweep.json")
 
 SweepResult RunSweep(const SweepPlan& plan, const RunOptions& options) {
   const std::string& dir = options.out_dir;
-  const SweepManifest manifest = ManifestOf(plan, options.shard);
+  const SweepManifest manifest = ManifestOf(plan, options.shard, dir);
   {
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -382,6 +384,10 @@ SweepMergeResult MergeSweepDirs(const MergeOptions& o) {
   }
   SweepManifest merged = manifests.front();
   merged.shard = Shard{};
+  merged.scenario = (fs::absolute(o.dirs.front()) / merged.scenario)
+                        .lexically_normal()
+                        .lexically_relative(fs::absolute(o.out_dir).lexically_normal())
+                        .string();
   SweepMergeResult result;
   result.points = static_cast<int>(merged.points.size());
   // First every point's checks, then the merges: a refusal writes nothing.
@@ -397,7 +403,8 @@ SweepMergeResult MergeSweepDirs(const MergeOptions& o) {
       result.trials += static_cast<int>(r.records.size());
       result.expected += r.expected;
       const std::string text = ReadText(o.dirs.front() + "/points/" + p.name + "/scenario.json");
-      if (!text.empty()) WriteFileAtomically(mo.out_dir + "/scenario.json", text);
+      if (!text.empty())
+        WriteFileAtomically(mo.out_dir + "/scenario.json", WithoutShard(text, mo.dirs.front(), mo.out_dir));
     }
   }
   WriteFileAtomically(o.out_dir + "/sweep.json", SweepManifestText(merged));

@@ -144,8 +144,8 @@ DirectoryLock::~DirectoryLock() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::string ResolvedScenarioText(const Scenario& scenario, const Shard& shard) {
-  std::string text = ResolvedScenarioJson(scenario);
+std::string ResolvedScenarioText(const Scenario& scenario, const Shard& shard, const std::string& dir) {
+  std::string text = ResolvedScenarioJson(scenario, dir);
   std::string extra = ",\n    \"scenario_hash\": \"" + ScenarioHash(scenario) + "\"";
   if (!shard.whole()) extra += ShardEntry(shard);
   // The "kpam2" block is the last member: insert before its closing brace.
@@ -160,7 +160,39 @@ std::string ResolvedScenarioText(const Scenario& scenario, const Shard& shard) {
   return j.dump(2) + "\n";
 }
 
-std::string WithoutShard(const std::string& text) {
+namespace {
+
+// The resolved text's relative file paths (instances' meshes and keypoint files, agents' plug-ins
+// and working directories), relative to `from_dir`, re-expressed relative to `to_dir`.
+std::string RebasePaths(std::string text, const std::string& from_dir, const std::string& to_dir) {
+  const fs::path from = fs::absolute(from_dir).lexically_normal(), to = fs::absolute(to_dir).lexically_normal();
+  if (from == to) return text;
+  const nlohmann::json j = nlohmann::json::parse(text);
+  const auto rebase = [&](const nlohmann::json& object, const char* key) {
+    if (!object.is_object() || !object.contains(key) || !object[key].is_string()) return;
+    const std::string v = object[key].get<std::string>();
+    if (v.empty() || fs::path(v).is_absolute()) return;
+    const std::string w = (from / v).lexically_normal().lexically_relative(to).string();
+    const std::string a = "\"" + std::string(key) + "\": " + nlohmann::json(v).dump();
+    const std::string b = "\"" + std::string(key) + "\": " + nlohmann::json(w.empty() ? "." : w).dump();
+    for (size_t at = text.find(a); at != std::string::npos; at = text.find(a, at + b.size())) text.replace(at, a.size(), b);
+  };
+  for (const auto& i : j.value("instances", nlohmann::json::array())) {
+    rebase(i, "mesh");
+    rebase(i, "keypoints");
+  }
+  for (const auto& m : j.value("methods", nlohmann::json::array())) {
+    if (!m.is_object() || !m.contains("agent")) continue;
+    rebase(m["agent"], "plugin");
+    rebase(m["agent"], "working_dir");
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string WithoutShard(const std::string& in, const std::string& from_dir, const std::string& to_dir) {
+  const std::string text = RebasePaths(in, from_dir, to_dir);
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
   if (!j.contains("kpam2") || !j["kpam2"].contains("shard")) return text;
   const std::string entry = ",\n    \"shard\": " + j["kpam2"]["shard"].dump();
@@ -301,7 +333,7 @@ PreviousResults PrepareOutputDir(const Scenario& scenario, const Shard& shard, c
   }
   fs::create_directories(dir);
   RemoveResults(dir);
-  WriteFileAtomically(dir + "/scenario.resolved.json", ResolvedScenarioText(scenario, shard));
+  WriteFileAtomically(dir + "/scenario.resolved.json", ResolvedScenarioText(scenario, shard, dir));
   WriteCanonicalResults(dir, jobs, {}, {});
   return prev;
 }

@@ -81,11 +81,13 @@ class DirectoryLock {
 };
 
 // The resolved scenario as a run writes it to scenario.resolved.json: ResolvedScenarioJson plus,
-// in its "kpam2" block, "scenario_hash" (ScenarioHash) and, for a shard, "shard": "I/N".
-std::string ResolvedScenarioText(const Scenario& scenario, const Shard& shard);
+// in its "kpam2" block, "scenario_hash" (ScenarioHash) and, for a shard, "shard": "I/N". The files
+// it names are relative to `dir`, where it is written.
+std::string ResolvedScenarioText(const Scenario& scenario, const Shard& shard, const std::string& dir);
 
-// `text` (a ResolvedScenarioText) without its shard entry: the resolved scenario of the whole run.
-std::string WithoutShard(const std::string& text);
+// `text` (a ResolvedScenarioText written to `from_dir`) without its shard entry, the files it
+// names relative to `to_dir`: the resolved scenario of the whole run, to be written there.
+std::string WithoutShard(const std::string& text, const std::string& from_dir, const std::string& to_dir);
 
 // What DIR/scenario.resolved.json says about the run that wrote DIR.
 struct ResultDirInfo {

@@ -26,7 +26,7 @@ std::string ToString(SweepMode mode);  // "grid", "zip"
 
 // What DIR/sweep.json records.
 struct SweepManifest {
-  std::string scenario;       // the base scenario file (absolute)
+  std::string scenario;       // the base scenario file, relative to the sweep directory
   std::string scenario_name;  // the base scenario's name
   std::string scenario_hash;  // ScenarioHash of the base
   SweepMode mode = SweepMode::kGrid;

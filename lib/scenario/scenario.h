@@ -204,10 +204,15 @@ Scenario LoadScenarioJson(const nlohmann::json& root, const std::string& path, c
 void KeepMethods(const std::string& names, const std::string& option, Scenario* scenario);
 
 // The scenario with every default filled in, as JSON text (stable key order, units in key names),
-// plus "kpam2": {"version", "git_revision"}. Loading it again gives the same Scenario.
-std::string ResolvedScenarioJson(const Scenario& scenario);
+// plus "kpam2": {"version", "git_revision"}. Loading it again gives the same Scenario. The paths
+// of files it names (user meshes, keypoint files, agents' plug-ins and working directories) are
+// absolute, or relative to `paths_relative_to` when given (the directory the text is written to:
+// loaded from there it names the same files, wherever the checkout is).
+std::string ResolvedScenarioJson(const Scenario& scenario, const std::string& paths_relative_to = "");
 
-// A stable hash (hex) of the resolved scenario without the kpam2 block.
+// A stable hash (hex) of the resolved scenario without the kpam2 block. The files it names count by
+// their names, not their directories: the same scenario hashes alike in any checkout, and when
+// loaded back from a run's scenario.resolved.json.
 std::string ScenarioHash(const Scenario& scenario);
 
 }  // namespace kpam2::experiment

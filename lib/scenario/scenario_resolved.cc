@@ -2,6 +2,7 @@
 // every default filled in, in the JSON units, in a fixed key order.
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "common/version.h"
@@ -25,7 +26,21 @@ OJson NoiseJson(const DetectionNoise& n) {
   return j;
 }
 
-OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
+// How the resolved form names a file the scenario refers to (held as an absolute path).
+struct PathStyle {
+  enum Kind { kAbsolute, kRelative, kFileName } kind = kAbsolute;
+  std::filesystem::path base;  // kRelative: relative to this directory (absolute, normalised)
+
+  std::string operator()(const std::string& path) const {
+    if (path.empty() || kind == kAbsolute) return path;
+    const std::filesystem::path p(path);
+    if (kind == kFileName) return p.filename().string();
+    const std::filesystem::path r = p.lexically_relative(base);
+    return r.empty() ? path : r.string();
+  }
+};
+
+OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& path) {
   OJson j;
   j["name"] = s.name;
   j["description"] = s.description;
@@ -41,8 +56,8 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
       // PegParamsToJson gives sorted keys (nlohmann::json); keep that order.
       i["params"] = OJson::parse(objects::PegParamsToJson(*in.params).dump());
     } else {
-      i["mesh"] = in.mesh_path;
-      i["keypoints"] = in.keypoints_path;
+      i["mesh"] = path(in.mesh_path);
+      i["keypoints"] = path(in.keypoints_path);
       i["density_kg_m3"] = in.mesh_density_kg_m3;
     }
     i["tuned_on"] = in.tuned_on;
@@ -126,10 +141,10 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block) {
   for (const auto& m : s.methods) {
     OJson method{{"name", m.name}, {"trials", m.trials}};
     if (m.agent && !m.agent->plugin.empty()) {
-      method["agent"] = OJson{{"plugin", m.agent->plugin}, {"params", OJson::parse(m.agent->params_json)}};
+      method["agent"] = OJson{{"plugin", path(m.agent->plugin)}, {"params", OJson::parse(m.agent->params_json)}};
     } else if (m.agent) {
       method["agent"] = OJson{{"command", m.agent->command},
-                              {"working_dir", m.agent->working_dir},
+                              {"working_dir", path(m.agent->working_dir)},
                               {"timeout_ms", m.agent->timeout_ms},
                               {"params", OJson::parse(m.agent->params_json)}};
     }
@@ -201,14 +216,20 @@ void Pretty(const OJson& j, int indent, std::string* out) {
 
 }  // namespace
 
-std::string ResolvedScenarioJson(const Scenario& scenario) {
+std::string ResolvedScenarioJson(const Scenario& scenario, const std::string& paths_relative_to) {
+  PathStyle style;
+  if (!paths_relative_to.empty()) {
+    style.kind = PathStyle::kRelative;
+    style.base = std::filesystem::absolute(paths_relative_to).lexically_normal();
+    if (style.base.filename().empty()) style.base = style.base.parent_path();  // "dir/" → "dir"
+  }
   std::string text;
-  Pretty(ResolvedJson(scenario, true), 0, &text);
+  Pretty(ResolvedJson(scenario, true, style), 0, &text);
   return text + "\n";
 }
 
 std::string ScenarioHash(const Scenario& scenario) {
-  const std::string text = ResolvedJson(scenario, false).dump();
+  const std::string text = ResolvedJson(scenario, false, PathStyle{PathStyle::kFileName, {}}).dump();
   std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 offset basis
   for (unsigned char c : text) {
     h ^= c;

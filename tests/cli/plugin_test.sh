@@ -38,8 +38,21 @@ a=$(records "$tmp/same" closed_loop)
 b=$(records "$tmp/same" insertion_plugin)
 [ -n "$a" ] && [ "$a" = "$b" ] && ok "the plug-in's records are the built-in's (but for method and id)" ||
   bad "plug-in records differ: $(diff <(echo "$a") <(echo "$b") | head -5)"
-grep -q '"params": {' "$tmp/same/scenario.resolved.json" && grep -q "$insertion" "$tmp/same/scenario.resolved.json" &&
-  ok "the resolved scenario names the plug-in and its params" || bad "resolved scenario lacks the agent block"
+named=$("$py" -c 'import json, sys; print(json.load(open(sys.argv[1]))["methods"][1]["agent"]["plugin"])' "$tmp/same/scenario.resolved.json")
+grep -q '"params": {' "$tmp/same/scenario.resolved.json" && [ "${named:0:1}" != / ] &&
+  [ "$(cd "$tmp/same" && realpath "$named")" = "$(realpath "$insertion")" ] &&
+  ok "the resolved scenario names the plug-in relative to the run directory ($named), and its params" ||
+  bad "resolved scenario's agent block: plugin '$named'"
+# Shards written at other depths and merged: the merged resolved scenario still finds the plug-in,
+# and a trial replays from it byte for byte.
+check 0 "shard 0/2" "$kpam2" run "$tmp/same.json" --out "$tmp/sh/one" --quiet --render none --shard 0/2
+check 0 "shard 1/2, deeper" "$kpam2" run "$tmp/same.json" --out "$tmp/sh/deeper/two" --quiet --render none --shard 1/2
+check 0 "merge the shards" "$kpam2" merge "$tmp/sh/one" "$tmp/sh/deeper/two" --out "$tmp/merged"
+cmp -s "$tmp/same/trials.jsonl" "$tmp/merged/trials.jsonl" && ok "merged records equal the whole run's" || bad "merged records differ"
+cmp -s "$tmp/same/scenario.resolved.json" "$tmp/merged/scenario.resolved.json" && ok "merged resolved scenario equals the whole run's" ||
+  bad "merged resolved scenario differs: $(diff "$tmp/same/scenario.resolved.json" "$tmp/merged/scenario.resolved.json" | head -6)"
+check 0 "replay a plug-in trial from the merged run" "$kpam2" replay "$tmp/merged" insertion_plugin/1
+expect_in "identical to the stored one" "the replay is byte-identical"
 check 0 "the same with -j 2 and --isolate" "$kpam2" run "$tmp/same.json" --out "$tmp/iso" --quiet --render none -j 2 --isolate
 cmp -s "$tmp/same/trials.jsonl" "$tmp/iso/trials.jsonl" && ok "byte-identical with -j 2 --isolate" || bad "-j 2 --isolate differs"
 check 0 "the resolved scenario runs again" "$kpam2" validate "$tmp/same/scenario.resolved.json"

@@ -504,6 +504,26 @@ TEST_F(ScenarioTest, ResolvedJsonRoundTripsExactly) {
   EXPECT_EQ(ja["kpam2"]["version"], jb["kpam2"]["version"]);
 }
 
+TEST_F(ScenarioTest, ResolvedJsonNamesFilesRelativeToWhereItIsWrittenAndHashesThemByName) {
+  const Scenario a = LoadPatched(R"({"instances": [{"mesh": "meshes/cube.obj", "keypoints": "meshes/cube_keypoints.json"}]})");
+  const std::string text = ResolvedScenarioJson(a, Path("results/run"));
+  const json j = json::parse(text);
+  EXPECT_EQ(j["instances"][0]["mesh"], "../../scenarios/meshes/cube.obj");
+  EXPECT_EQ(j["instances"][0]["keypoints"], "../../scenarios/meshes/cube_keypoints.json");
+  // Loaded from there it names the same files.
+  const Scenario b = LoadScenario(Write("results/run/scenario.resolved.json", text), objects());
+  EXPECT_EQ(b.instances[0].mesh_path, Path("scenarios/meshes/cube.obj"));
+  EXPECT_EQ(b.instances[0].keypoints_path, Path("scenarios/meshes/cube_keypoints.json"));
+  ExpectSameScenario(a, b);
+  EXPECT_EQ(ScenarioHash(a), ScenarioHash(b));
+  // The same files in another checkout hash alike; another file does not.
+  Scenario c = a;
+  c.instances[0].mesh_path = "/elsewhere/checkout/scenarios/meshes/cube.obj";
+  EXPECT_EQ(ScenarioHash(a), ScenarioHash(c));
+  c.instances[0].mesh_path = Path("scenarios/meshes/ell.obj");
+  EXPECT_NE(ScenarioHash(a), ScenarioHash(c));
+}
+
 TEST_F(ScenarioTest, ResolvedJsonOfDefaultsRoundTripsExactly) {
   const Scenario a = LoadScenario(WriteScenario(Minimal()), objects());
   const Scenario b = LoadScenario(Write("results/run/scenario.json", ResolvedScenarioJson(a)), objects());
