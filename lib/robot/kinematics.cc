@@ -52,6 +52,24 @@ Matrix6X CalcFrameJacobian(const RobotModel& model, const std::vector<Isometry3>
   return J_WF_A;
 }
 
+MatrixX CalcMassMatrix(const RobotModel& model, const std::vector<Isometry3>& X_WL, double armature_scale) {
+  const auto& links = model.links();
+  const int n = model.num_positions();
+  MatrixX M = MatrixX::Zero(n, n);
+  for (size_t l = 1; l < links.size(); ++l) {
+    const SpatialInertia& I = links[l].inertia;
+    if (I.mass <= 0) continue;
+    const Matrix6X J = CalcFrameJacobian(model, X_WL, static_cast<int>(l), I.p_LCm, Matrix3::Identity());
+    const Matrix3 R_WL = X_WL[l].linear();
+    const Matrix3 I_W = R_WL * I.I_Cm_L * R_WL.transpose();
+    M.noalias() += I.mass * J.bottomRows<3>().transpose() * J.bottomRows<3>();
+    M.noalias() += J.topRows<3>().transpose() * I_W * J.topRows<3>();
+  }
+  for (const Link& k : links)
+    if (k.q_index >= 0) M(k.q_index, k.q_index) += armature_scale * k.armature;
+  return M;
+}
+
 VectorX CalcGravityCompensation(const RobotModel& model, const std::vector<Isometry3>& X_WL, const Vector3& g_W) {
   // One backward pass: each joint carries the weight of its subtree, acting at the subtree's
   // centre of mass. O(links), no Jacobians.

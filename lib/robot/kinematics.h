@@ -25,6 +25,12 @@ Matrix6X CalcFrameJacobian(const RobotModel& model, const std::vector<Isometry3>
 VectorX CalcGravityCompensation(const RobotModel& model, const std::vector<Isometry3>& X_WL,
                                 const Vector3& g_W);
 
+// The joint-space mass matrix M(q) (num_positions square, symmetric positive definite): the
+// links' inertia, Σ J_vᵀ m J_v + J_ωᵀ I J_ω at each link's centre of mass, plus each joint's
+// reflected rotor inertia (Link::armature) times `armature_scale` on its diagonal entry, as the
+// simulated arm has it (sim::WorldParams::reflected_inertia_scale). No velocity terms.
+MatrixX CalcMassMatrix(const RobotModel& model, const std::vector<Isometry3>& X_WL, double armature_scale);
+
 // Total mass (kg) of `link` and everything below it.
 double CalcSubtreeMass(const RobotModel& model, int link);
 

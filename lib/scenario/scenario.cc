@@ -35,7 +35,7 @@ using internal::Unit;
 const std::vector<std::string> kTopKeys = {
     "name",          "description",        "task", "seed",    "instances",    "grasp",
     "placement",     "perception",         "hole", "methods", "time_limit_s", "success_depth_mm",
-    "force_limit_N", "approach_height_mm", "sim", "wrist_sensor", "actuation", "renders", "pose_6dof", "start", "kpam2"};
+    "force_limit_N", "approach_height_mm", "sim", "wrist_sensor", "actuation", "controller", "renders", "pose_6dof", "start", "kpam2"};
 const std::vector<std::string> kMethods = {"closed_loop", "open_loop", "pose_6dof"};
 const std::vector<std::string> kMethodsNotYet = {};
 
@@ -539,6 +539,7 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
   ReadSim(r, root, &s.sim);
   internal::ReadWristSensor(r, root, &s.wrist_sensor);
   internal::ReadActuation(r, root, s.sim.time_step_s, &s.actuation);
+  internal::ReadController(r, root, &s.controller);
   if (s.actuation.control_period_s == 0) s.actuation.control_period_s = s.sim.time_step_s;
   r.Integer(root, "", "renders", 0, kMaxRenders, &s.renders);
 

@@ -142,6 +142,13 @@ struct ActuationSpec {
   double command_delay_s = 0;
 };
 
+// The torque controller's model-based terms (control/torque_controller.h): off by default, the
+// agents' gains as they command them.
+struct ControllerSpec {
+  double damping_ratio = 0;             // each impedance axis damped at least 2ζ·sqrt(K·Λ)
+  double null_space_damping_per_s = 0;  // the arm's self-motion damped at this rate × its inertia
+};
+
 struct Scenario {
   std::string source;                 // the file it was read from
   std::string name;
@@ -167,6 +174,7 @@ struct Scenario {
   sim::WorldParams sim;
   FtSensorParams wrist_sensor;        // the wrist force/torque sensor's noise and filter (ideal by default)
   ActuationSpec actuation;
+  ControllerSpec controller;
   int renders = 2;                    // trials (of the first method) whose first/last frame is rendered
 
   // The task's block as its type T; T's defaults when the scenario has none (a Scenario built in

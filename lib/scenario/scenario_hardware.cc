@@ -13,6 +13,8 @@ const Bounds kTorqueNoiseNm{0, 10};
 const Bounds kCutoffHz{0, 10000};
 const Bounds kControlPeriodMs{0, 100};
 const Bounds kCommandDelayMs{0, 100};
+const Bounds kDampingRatio{0, 10};
+const Bounds kNullSpaceDampingPerS{0, 1000};
 
 }  // namespace
 
@@ -57,6 +59,16 @@ void ReadActuation(FieldReader& r, const Json& root, double time_step_s, Actuati
   if (j.contains("command_delay_ms") && r.NumberAt(j.at("command_delay_ms"), "/actuation/command_delay_ms", Unit::kMm,
                                                    kCommandDelayMs, &a->command_delay_s))
     steps("command_delay_ms", a->command_delay_s);
+}
+
+// The torque controller's model-based damping (both 0, off, when absent).
+void ReadController(FieldReader& r, const Json& root, ControllerSpec* c) {
+  if (!root.contains("controller")) return;
+  const Json& j = root.at("controller");
+  if (!r.Object(j, "/controller", {"damping_ratio", "null_space_damping_per_s"})) return;
+  r.Number(j, "/controller", "damping_ratio", Unit::kSi, kDampingRatio, &c->damping_ratio);
+  r.Number(j, "/controller", "null_space_damping_per_s", Unit::kSi, kNullSpaceDampingPerS,
+           &c->null_space_damping_per_s);
 }
 
 // {"plugin": "lib.so", "params": {…}}: the library must load and implement the agent ABI; or

@@ -248,6 +248,9 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
   c.sensor = s.wrist_sensor;
   c.control_period_s = s.actuation.control_period_s;
   c.command_delay_s = s.actuation.command_delay_s;
+  c.controller.damping_ratio = s.controller.damping_ratio;
+  c.controller.null_space_damping_per_s = s.controller.null_space_damping_per_s;
+  c.controller.armature_scale = s.sim.reflected_inertia_scale;  // the controller knows the arm's motors
   c.sensor_seed = d.sensor_seed;
   c.frame_period_s = hook ? frame_period_s : 0;
   std::shared_ptr<TrialLog> log;  // the true_ columns: the held keypoint relative to the fixture's

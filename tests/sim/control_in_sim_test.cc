@@ -3,6 +3,7 @@
 
 #include "control/torque_controller.h"
 #include "control/velocity_controller.h"
+#include "robot/kinematics.h"
 #include "sensing/wrench.h"
 #include "sim/robot_io.h"
 #include "sim_fixtures.h"
@@ -131,6 +132,62 @@ TEST(ControlInSim, DraggingAPressedPegReadsCoulombFrictionOnTheSensor) {
   EXPECT_NEAR(f_contact_W.z(), push_N, 0.05 * push_N);         // the table pushes back up
   EXPECT_NEAR(f_contact_W.x(), -mu * push_N, 0.1 * mu * push_N);  // kinetic friction opposes the drag
   EXPECT_NEAR(f_contact_W.y(), 0.0, 0.05 * mu * push_N);
+}
+
+// The peak overshoot, relative to the step, of the keypoint after a step of its impedance
+// reference — 5 mm along x (`rotation` false) or 2° about x (true) — at the agents' stiff gains
+// (3000 N/m, 120 N·s/m; 50 N·m/rad, 3 N·m·s/rad), on the arm with the URDF's reflected rotor
+// inertia, gravity off, the controller's damping floor at `damping_ratio` (0: off).
+double ImpedanceStepOvershoot(bool rotation, double damping_ratio) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  WorldParams wp;
+  wp.gravity_W = Vector3::Zero();
+  wp.reflected_inertia_scale = 1.0;
+  World world(m, Isometry3::Identity(), wp);
+  const VectorX q0 = testing::ToolDownConfiguration(m, Vector3(0.55, 0.0, 0.30));
+  world.SetRobotState(q0, VectorX::Zero(q0.size()));
+  AttachedFrame K{m.LinkIndex("gripper_tool"), Isometry3::Identity()};
+  K.X_LK.translation() = Vector3(0, 0, 0.08);
+  TorqueControllerParams p;
+  p.gravity_W = Vector3::Zero();
+  p.damping_ratio = damping_ratio;
+  p.armature_scale = 1.0;
+  p.null_space_damping_per_s = damping_ratio > 0 ? 10 : 0;
+  const TorqueController ctrl(p);
+  const Isometry3 X_WK0 = CalcLinkPoses(m, Isometry3::Identity(), q0)[K.link] * K.X_LK;
+  const double step = rotation ? 2 * M_PI / 180 : 0.005;
+  KeypointCommand c;
+  c.type = KeypointCommand::Type::kImpedance;
+  c.X_WK_ref = X_WK0;
+  if (rotation) {
+    c.X_WK_ref.linear() = Eigen::AngleAxisd(step, Vector3::UnitX()).toRotationMatrix() * X_WK0.linear();
+  } else {
+    c.X_WK_ref.translation().x() += step;
+  }
+  double peak = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const RobotState s = MeasureRobotState(world);
+    ApplyJointCommand(world, ctrl.Calc(m, s, K, c, wp.time_step_s), world.q());
+    world.Step();
+    const Isometry3 X_WK = CalcLinkPoses(m, Isometry3::Identity(), world.q())[K.link] * K.X_LK;
+    const double moved = rotation ? RotationToAxisAngle(X_WK.linear() * X_WK0.linear().transpose()).x()
+                                  : X_WK.translation().x() - X_WK0.translation().x();
+    peak = std::max(peak, moved);
+  }
+  return peak / step - 1;
+}
+
+// With rotors as heavy as the iiwa's, the agents' damping leaves the stiff impedance ringing
+// (measured: 12 % overshoot in translation, 44 % in rotation, ζ ≈ 0.25); the damping floor from
+// the task-space inertia at ζ = 0.7 brings both below a second-order system's 4.6 % at that ζ
+// (2.0 % and 3.5 %: the joints' own damping adds to it).
+TEST(ControlInSim, InertiaBasedDampingStopsAHeavyArmsImpedanceRinging) {
+  for (bool rotation : {false, true}) {
+    const double raw = ImpedanceStepOvershoot(rotation, 0);
+    const double floored = ImpedanceStepOvershoot(rotation, 0.7);
+    EXPECT_GT(raw, rotation ? 0.35 : 0.10) << (rotation ? "rotation" : "translation");
+    EXPECT_LT(floored, 0.046) << (rotation ? "rotation" : "translation");
+  }
 }
 
 }  // namespace

@@ -221,5 +221,26 @@ TEST(World, ReflectedRotorInertiaAddsToTheJointsOwnInertiaOnly) {
   }
 }
 
+// The controller's model of the arm's inertia (robot/kinematics.h CalcMassMatrix) is Bullet's:
+// the mass matrix measured from one step of unit torques, with and without the rotors.
+TEST(World, ModelMassMatrixMatchesTheSimulatedArm) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const int n = m.num_positions();
+  VectorX q = 0.5 * (m.PositionLower() + m.PositionUpper());
+  q.head(7) << -0.4, 0.8, 0.3, -1.5, -0.6, 1.1, 0.7;
+  const double dt = WorldParams{}.time_step_s;
+  const std::vector<Isometry3> X_WL = CalcLinkPoses(m, Isometry3::Identity(), q);
+  for (double scale : {0.0, 1.0}) {
+    MatrixX Minv(n, n);
+    for (int j = 0; j < n; ++j) Minv.col(j) = VelocityAfterTorque(m, scale, q, VectorX::Unit(n, j), 1) / dt;
+    const MatrixX M_model = CalcMassMatrix(m, X_WL, scale);
+    EXPECT_LT((M_model - M_model.transpose()).norm(), 1e-12);
+    // Compare M⁻¹ (what a torque does), the arm joints, relative to its size.
+    const MatrixX Minv_model = M_model.inverse();
+    EXPECT_LT((Minv_model - Minv).topLeftCorner(7, 7).norm(), 0.01 * Minv.topLeftCorner(7, 7).norm())
+        << "reflected inertia scale " << scale;
+  }
+}
+
 }  // namespace
 }  // namespace kpam2::sim
