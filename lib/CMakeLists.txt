@@ -16,6 +16,7 @@ add_library(kpam2_core STATIC
   control/torque_controller.cc
   perception/kinematic_tracker.cc
   agent/agent.cc
+  agent/agent_params.cc
   agent/insertion_agent.cc
   agent/open_loop_agent.cc
   agent/lego_agent.cc

@@ -214,8 +214,12 @@ ResultDirInfo InspectResultDir(const std::string& dir) {
   if (!j.is_object()) throw InputError(scenario_path, "", "not a resolved scenario (not a JSON object)");
   try {
     info.scenario_name = j.value("name", "");
-    for (const Json& m : j.at("methods"))
-      info.methods.push_back({m.at("name").get<std::string>(), m.at("trials").get<int>(), std::nullopt});
+    for (const Json& m : j.at("methods")) {
+      MethodSpec spec;
+      spec.name = m.at("name").get<std::string>();
+      spec.trials = m.at("trials").get<int>();
+      info.methods.push_back(spec);
+    }
     if (j.contains("kpam2")) {
       const Json& k = j["kpam2"];
       info.scenario_hash = k.value("scenario_hash", "");

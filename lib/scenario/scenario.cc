@@ -1,5 +1,6 @@
 #include "scenario/scenario.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -372,7 +373,9 @@ void ReadMethods(FieldReader& r, const Json& root, const std::string& base_dir, 
   for (size_t i = 0; i < arr.size(); ++i) {
     const std::string ptr = Child("/methods", i);
     MethodSpec m;
-    if (!r.Object(arr[i], ptr, {"name", "trials", "agent"})) continue;
+    if (!r.Object(arr[i], ptr, {"name", "trials", "agent", "params"})) continue;
+    if (arr[i].contains("agent") && arr[i].contains("params"))
+      r.Error(Child(ptr, "params"), "a plug-in agent's parameters go in its \"agent\" object (/agent/params)");
     const bool external = arr[i].contains("agent");
     if (external) internal::ReadExternalAgent(r, arr[i].at("agent"), Child(ptr, "agent"), base_dir, &m.agent);
     if (r.Require(arr[i], ptr, "name", "one of: " + Join(kMethods))) {
@@ -531,6 +534,7 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
     }
   }
   ReadMethods(r, root, base_dir, &s.methods);
+  if (task) internal::ReadMethodParams(r, root, *task, &s.methods);
   if (task) task->CheckScenario(r, root, s);
   r.Number(root, "", "time_limit_s", Unit::kSi, kTimeLimitS, &s.time_limit_s);
   r.Number(root, "", "success_depth_mm", Unit::kMm, kSuccessDepthMm, &s.success_depth_m);

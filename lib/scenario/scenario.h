@@ -131,6 +131,10 @@ struct MethodSpec {
   std::string name;
   int trials = 0;
   std::optional<ExternalAgentSpec> agent;  // set: a plug-in agent under this (free) name
+  // A built-in method's agent parameters, name → value (SI): the task's defaults with the
+  // scenario's "params" over them, every one (agent/agent_params.h). Empty (a Scenario made in
+  // code): the task's defaults.
+  std::vector<std::pair<std::string, double>> params;
 };
 
 // How the controller reaches the joints: the control period (the sensors read, the agent and the

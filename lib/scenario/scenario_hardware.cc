@@ -1,9 +1,11 @@
 #include "scenario/scenario_hardware.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "agent/plugin_agent.h"
 #include "agent/process_agent.h"
+#include "scenario/task_format.h"
 
 namespace kpam2::experiment::internal {
 namespace {
@@ -69,6 +71,36 @@ void ReadController(FieldReader& r, const Json& root, ControllerSpec* c) {
   r.Number(j, "/controller", "damping_ratio", Unit::kSi, kDampingRatio, &c->damping_ratio);
   r.Number(j, "/controller", "null_space_damping_per_s", Unit::kSi, kNullSpaceDampingPerS,
            &c->null_space_damping_per_s);
+}
+
+// Each built-in method's agent parameters: the task's defaults, with the method's "params" (an
+// object of numbers, each a parameter of that agent, finite and at least 0) over them.
+void ReadMethodParams(FieldReader& r, const Json& root, const TaskFormat& task, std::vector<MethodSpec>* methods) {
+  if (!root.contains("methods") || !root.at("methods").is_array()) return;
+  const Json& arr = root.at("methods");
+  for (size_t i = 0; i < arr.size() && i < methods->size(); ++i) {
+    MethodSpec& m = (*methods)[i];
+    if (m.agent || !arr[i].is_object()) continue;
+    m.params = task.AgentParams(m.name);  // empty for a name that is no built-in method
+    if (!arr[i].contains("params")) continue;
+    const std::string ptr = Child(Child("/methods", i), "params");
+    const Json& j = arr[i].at("params");
+    if (!j.is_object()) {
+      r.Error(ptr, "expected an object of the agent's parameters (name: number)");
+      continue;
+    }
+    std::string joined;
+    for (const auto& [name, value] : m.params) joined += (joined.empty() ? "" : ", ") + name;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      auto p = std::find_if(m.params.begin(), m.params.end(), [&](const auto& kv) { return kv.first == it.key(); });
+      if (p == m.params.end()) {
+        r.Error(Child(ptr, it.key()), "unknown parameter of the " + task.id() + " " + m.name +
+                                          " agent; expected one of: " + joined);
+        continue;
+      }
+      r.Number(j, ptr, it.key(), Unit::kSi, Bounds{0, 1e9}, &p->second);
+    }
+  }
 }
 
 // {"plugin": "lib.so", "params": {…}}: the library must load and implement the agent ABI; or

@@ -7,12 +7,19 @@
 #include "scenario/json_fields.h"
 #include "scenario/scenario.h"
 
+namespace kpam2::experiment {
+class TaskFormat;
+}
+
 namespace kpam2::experiment::internal {
 
 void ReadWristSensor(FieldReader& r, const Json& root, FtSensorParams* sensor);
 // Both periods whole multiples of `time_step_s` (the simulator's step).
 void ReadActuation(FieldReader& r, const Json& root, double time_step_s, ActuationSpec* actuation);
 void ReadController(FieldReader& r, const Json& root, ControllerSpec* controller);
+// Each built-in method's agent parameters (MethodSpec::params): `task`'s defaults with the
+// method's "params" over them.
+void ReadMethodParams(FieldReader& r, const Json& root, const TaskFormat& task, std::vector<MethodSpec>* methods);
 // A method's "agent" object at `ptr`; paths relative to `base_dir`, the scenario's directory.
 void ReadExternalAgent(FieldReader& r, const Json& agent, const std::string& ptr, const std::string& base_dir,
                        std::optional<ExternalAgentSpec>* out);

@@ -140,6 +140,11 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
   j["methods"] = OJson::array();
   for (const auto& m : s.methods) {
     OJson method{{"name", m.name}, {"trials", m.trials}};
+    if (!m.params.empty()) {
+      OJson params = OJson::object();
+      for (const auto& [name, value] : m.params) params[name] = value;
+      method["params"] = params;
+    }
     if (m.agent && !m.agent->plugin.empty()) {
       method["agent"] = OJson{{"plugin", path(m.agent->plugin)}, {"params", OJson::parse(m.agent->params_json)}};
     } else if (m.agent) {

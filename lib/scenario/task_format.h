@@ -34,6 +34,9 @@ class TaskFormat {
   virtual std::shared_ptr<const TaskBlock> ReadBlocks(internal::FieldReader& r, const internal::Json& root) const {
     return nullptr;
   }
+  // The parameters of `method`'s built-in agent in this task, name → value (SI), its defaults, in
+  // a fixed order; a scenario's method "params" may set any of them. Empty: none.
+  virtual std::vector<std::pair<std::string, double>> AgentParams(const std::string& method) const { return {}; }
   // One of block_keys() is in a scenario of another task (`task`): records why that is an error.
   virtual void RejectBlocks(internal::FieldReader& r, const internal::Json& root, const std::string& task) const {}
   // Checks across blocks, once the methods are read (e.g. a template from the task's catalog).

@@ -60,6 +60,14 @@ struct TaskTrial {
   Isometry3 X_WF_est = Isometry3::Identity();  // … as perceived (one noisy detection)
 };
 
+// The agent parameters of built-in `method` in `s` (MethodSpec::params; empty: the defaults).
+inline const std::vector<std::pair<std::string, double>>& MethodParams(const Scenario& s, const std::string& method) {
+  static const std::vector<std::pair<std::string, double>> kNone;
+  for (const MethodSpec& m : s.methods)
+    if (m.name == method && !m.agent) return m.params;
+  return kNone;
+}
+
 class Task : public TaskFormat {
  public:
   // Its row in the paper's Table I ("Printed peg-hole") and that row's position (0 first).

@@ -90,5 +90,17 @@ check 2 "run with an --out that cannot be created" "$kpam2" run "$data/scenarios
 expect_in "--out" "unwritable --out"
 check 2 "gallery with an --out that cannot be created" "$kpam2" gallery "$data/scenarios/tiny.json" --out "$tmp/a_file/g"
 expect_in "--out" "unwritable gallery --out"
+# A built-in method's "params" reach its agent: the open loop told to descend at 2 mm/s has not
+# reached the hole 30 mm below when the 6 s run ends (no contact force), at its default 10 mm/s it
+# has; through a sweep of that parameter (the same draws at each point).
+check 0 "sweep of the open loop's descent speed" "$kpam2" sweep "$data/scenarios/tiny.json" \
+  --vary /methods/1/params/descend_speed_mps=0.002,0.01 --out "$tmp/params" --quiet --render none
+peak() { grep '"method":"open_loop"' "$tmp/params/points/$1/trials.jsonl" | grep -o '"peak_force_N":[-0-9.]*' | cut -d: -f2; }
+f1=$(peak 0_descend_speed_mps=0.002); f2=$(peak 1_descend_speed_mps=0.01)
+[ -n "$f1" ] && [ -n "$f2" ] && awk -v a="$f1" -v b="$f2" 'BEGIN{exit !(a == 0 && b > 1)}' &&
+  echo "ok: peak contact force $f1 N at 2 mm/s, $f2 N at 10 mm/s" ||
+  { echo "FAIL: the descent speed did not reach the agent ($f1 vs $f2 N)"; fail=1; }
+grep -q '"descend_speed_mps": 0.002' "$tmp/params/points/0_descend_speed_mps=0.002/scenario.resolved.json" &&
+  echo "ok: the resolved scenario records the parameter" || { echo "FAIL: parameter not in the resolved scenario"; fail=1; }
 rm -rf "$tmp"
 exit $fail

@@ -279,6 +279,12 @@ const BadCase kBadCases[] = {
      "above 0 ms"},
     {"control period too long", R"({"actuation": {"control_period_ms": 250}})", "/actuation/control_period_ms",
      "[0, 100]"},
+    {"unknown agent parameter", R"({"methods": [{"name": "closed_loop", "trials": 3, "params": {"stifness": 1}}]})",
+     "/methods/0/params/stifness", "unknown parameter of the peg_hole closed_loop agent; expected one of: tare_s"},
+    {"agent parameters not an object", R"({"methods": [{"name": "open_loop", "trials": 3, "params": [1]}]})",
+     "/methods/0/params", "an object of the agent's parameters"},
+    {"negative agent parameter", R"({"methods": [{"name": "open_loop", "trials": 3, "params": {"stiff_trans": -5}}]})",
+     "/methods/0/params/stiff_trans", "[0, "},
     {"controller damping ratio negative", R"({"controller": {"damping_ratio": -0.5}})", "/controller/damping_ratio",
      "[0, 10]"},
     {"unknown controller key", R"({"controller": {"damping": 1}})", "/controller/damping", "damping_ratio"},
@@ -505,6 +511,34 @@ TEST_F(ScenarioTest, ResolvedJsonRoundTripsExactly) {
   jb_body.erase("kpam2");
   EXPECT_EQ(ja_body, jb_body);
   EXPECT_EQ(ja["kpam2"]["version"], jb["kpam2"]["version"]);
+}
+
+// A built-in method's "params" override its agent's defaults (the task's); the resolved file lists
+// every parameter, and loading it gives the same values.
+TEST_F(ScenarioTest, MethodParamsOverrideTheAgentsDefaultsAndAreAllResolved) {
+  const Scenario s = LoadPatched(R"({"methods": [{"name": "closed_loop", "trials": 3},
+      {"name": "open_loop", "trials": 2, "params": {"stiff_trans": 800, "descend_speed_mps": 0.005}}]})");
+  ASSERT_EQ(s.methods.size(), 2u);
+  const auto value = [](const MethodSpec& m, const std::string& name) {
+    for (const auto& [n, v] : m.params)
+      if (n == name) return v;
+    return -1.0;
+  };
+  EXPECT_EQ(s.methods[0].params.size(), 65u);  // every InsertionAgentParams field
+  EXPECT_EQ(value(s.methods[0], "stiff_trans"), 3000);
+  EXPECT_EQ(value(s.methods[1], "stiff_trans"), 800);
+  EXPECT_EQ(value(s.methods[1], "descend_speed_mps"), 0.005);
+  EXPECT_EQ(value(s.methods[1], "target_depth_m"), 0.024);  // a default kept
+  const json resolved = json::parse(ResolvedScenarioJson(s));
+  EXPECT_EQ(resolved["methods"][1]["params"]["stiff_trans"], 800);
+  EXPECT_EQ(resolved["methods"][0]["params"].size(), 65u);
+  const Scenario b = LoadScenario(Write("results/run/scenario.json", resolved.dump()), objects());
+  EXPECT_EQ(b.methods[1].params, s.methods[1].params);
+  EXPECT_EQ(ScenarioHash(b), ScenarioHash(s));
+  // A changed parameter is another scenario.
+  const Scenario c = LoadPatched(R"({"methods": [{"name": "closed_loop", "trials": 3},
+      {"name": "open_loop", "trials": 2, "params": {"stiff_trans": 801, "descend_speed_mps": 0.005}}]})");
+  EXPECT_NE(ScenarioHash(c), ScenarioHash(s));
 }
 
 TEST_F(ScenarioTest, ResolvedJsonNamesFilesRelativeToWhereItIsWrittenAndHashesThemByName) {

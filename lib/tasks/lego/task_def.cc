@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agent/agent_params.h"
 #include "agent/lego_agent.h"
 #include "agent/open_loop_agent.h"
 #include "common/error.h"
@@ -84,14 +85,21 @@ class LegoBlockTask : public Task {
   // closed_loop and pose_6dof: the LEGO agent; open_loop: the same trajectory without feedback:
   // level over the perceived target, descend until the brick bottom is 2 mm below the perceived
   // plate (pressing ~6 N when seated), hold.
+  static OpenLoopAgentParams OpenLoopDefaults() {
+    OpenLoopAgentParams p;
+    p.target_depth_m = 0.002;
+    return p;
+  }
+  NamedParams AgentParams(const std::string& method) const override {
+    if (method == "open_loop") return ValuesOf(OpenLoopDefaults());
+    return ValuesOf(LegoAgentParams{});
+  }
   std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& s, const InstanceObjects&,
                                    const TrialDraws&, bool) const override {
-    if (method == "closed_loop" || method == "pose_6dof") return std::make_unique<LegoAgent>(LegoAgentParams{});
-    if (method == "open_loop") {
-      OpenLoopAgentParams p;
-      p.target_depth_m = 0.002;
-      return std::make_unique<OpenLoopAgent>(p);
-    }
+    const NamedParams& params = MethodParams(s, method);
+    if (method == "closed_loop" || method == "pose_6dof")
+      return std::make_unique<LegoAgent>(WithParams(LegoAgentParams{}, params));
+    if (method == "open_loop") return std::make_unique<OpenLoopAgent>(WithParams(OpenLoopDefaults(), params));
     throw InputError(s.source, "/methods", "unknown method '" + method + "'");
   }
 

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agent/agent_params.h"
 #include "agent/wiping_agent.h"
 #include "common/error.h"
 #include "objects/eraser.h"
@@ -129,6 +130,7 @@ class WipingTask : public Task {
   // closed_loop and pose_6dof: the wiping agent; open_loop: the same agent without force feedback.
   // The pad's half-width as the method knows it: the keypoint methods detect the pad's sides (the
   // detection's position noise, its own stream); the pose baseline has its template's.
+  NamedParams AgentParams(const std::string&) const override { return ValuesOf(WipingAgentParams{}); }
   std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& s, const InstanceObjects& inst,
                                    const TrialDraws& d, bool pose_estimate) const override {
     const WipingSpec& w = s.Block<WipingSpec>();
@@ -139,7 +141,7 @@ class WipingTask : public Task {
       half_width = 0.5 * objects::BuildEraser(objects::LoadCatalogEraser(ObjectsDir(), s.pose_6dof.template_catalog))
                              .parameters.at("pad_width_m");
     }
-    WipingAgentParams p;
+    WipingAgentParams p = WithParams(WipingAgentParams{}, MethodParams(s, method));
     p.strip_length_m = w.strip_length_m;
     p.press_force_N = w.press_force_N;
     p.pad_half_width_m = half_width;
