@@ -78,9 +78,12 @@ void ReadController(FieldReader& r, const Json& root, ControllerSpec* c) {
 void ReadMethodParams(FieldReader& r, const Json& root, const TaskFormat& task, std::vector<MethodSpec>* methods) {
   if (!root.contains("methods") || !root.at("methods").is_array()) return;
   const Json& arr = root.at("methods");
-  for (size_t i = 0; i < arr.size() && i < methods->size(); ++i) {
-    MethodSpec& m = (*methods)[i];
-    if (m.agent || !arr[i].is_object()) continue;
+  // ReadMethods kept one MethodSpec per object of the array, in order.
+  size_t k = 0;
+  for (size_t i = 0; i < arr.size() && k < methods->size(); ++i) {
+    if (!arr[i].is_object()) continue;
+    MethodSpec& m = (*methods)[k++];
+    if (m.agent) continue;
     m.params = task.AgentParams(m.name);  // empty for a name that is no built-in method
     if (!arr[i].contains("params")) continue;
     const std::string ptr = Child(Child("/methods", i), "params");

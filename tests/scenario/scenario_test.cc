@@ -541,6 +541,21 @@ TEST_F(ScenarioTest, MethodParamsOverrideTheAgentsDefaultsAndAreAllResolved) {
   EXPECT_NE(ScenarioHash(c), ScenarioHash(s));
 }
 
+// A method entry that is no object is reported and skipped; the next one's parameters are still
+// checked under their own index.
+TEST_F(ScenarioTest, MethodParamsErrorsKeepTheirIndexAfterABadMethodEntry) {
+  json j = Minimal();
+  j["methods"] = json::parse(R"([3, {"name": "open_loop", "trials": 2, "params": {"stiff_trans": -1}}])");
+  try {
+    LoadScenario(WriteScenario(j), objects());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("/methods/0: expected an object"), std::string::npos) << what;
+    EXPECT_NE(what.find("/methods/1/params/stiff_trans"), std::string::npos) << what;
+  }
+}
+
 TEST_F(ScenarioTest, ResolvedJsonNamesFilesRelativeToWhereItIsWrittenAndHashesThemByName) {
   const Scenario a = LoadPatched(R"({"instances": [{"mesh": "meshes/cube.obj", "keypoints": "meshes/cube_keypoints.json"}]})");
   const std::string text = ResolvedScenarioJson(a, Path("results/run"));

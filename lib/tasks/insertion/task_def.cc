@@ -20,14 +20,8 @@ using internal::FieldReader;
 
 class InsertionTask : public Task {
  public:
-  InsertionTask(std::string id, std::string title, int row, std::string catalog, TaskView view,
-                InsertionAgentParams agent = {})
-      : id_(std::move(id)),
-        title_(std::move(title)),
-        row_(row),
-        catalog_(std::move(catalog)),
-        view_(view),
-        agent_(agent) {}
+  InsertionTask(std::string id, std::string title, int row, std::string catalog, TaskView view)
+      : id_(std::move(id)), title_(std::move(title)), row_(row), catalog_(std::move(catalog)), view_(view) {}
 
   std::string id() const override { return id_; }
   std::string catalog_dir() const override { return catalog_; }
@@ -93,12 +87,12 @@ class InsertionTask : public Task {
   // the same trajectory without feedback.
   NamedParams AgentParams(const std::string& method) const override {
     if (method == "open_loop") return ValuesOf(OpenLoopAgentParams{});
-    return ValuesOf(agent_);
+    return ValuesOf(InsertionAgentParams{});
   }
   std::unique_ptr<Agent> MakeAgent(const std::string& method, const Scenario& s, const InstanceObjects&,
                                    const TrialDraws&, bool) const override {
     const NamedParams& params = MethodParams(s, method);
-    if (method == "closed_loop" || method == "pose_6dof") return std::make_unique<InsertionAgent>(WithParams(agent_, params));
+    if (method == "closed_loop" || method == "pose_6dof") return std::make_unique<InsertionAgent>(WithParams(InsertionAgentParams{}, params));
     if (method == "open_loop") return std::make_unique<OpenLoopAgent>(WithParams(OpenLoopAgentParams{}, params));
     throw InputError(s.source, "/methods", "unknown method '" + method + "'");
   }
@@ -154,7 +148,6 @@ class InsertionTask : public Task {
   int row_;
   std::string catalog_;
   TaskView view_;
-  InsertionAgentParams agent_;  // the closed loop's (and the pose baseline's)
 };
 
 TaskView MakeView(const Vector3& target_H, const Vector3& eye_H, double fov_y_deg) {
