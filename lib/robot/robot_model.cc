@@ -1,5 +1,7 @@
 #include "robot/robot_model.h"
 
+#include <cmath>
+
 #include <fstream>
 #include <map>
 #include <regex>
@@ -150,6 +152,14 @@ RobotModel RobotModel::LoadUrdf(const std::string& path) {
         if (link.v_max <= 0) throw InputError(path, jwhere + "/limit/@velocity", "velocity limit must be > 0");
         if (link.effort_max <= 0) throw InputError(path, jwhere + "/limit/@effort", "effort limit must be > 0");
         if (link.q_lower > link.q_upper) throw InputError(path, jwhere + "/limit", "lower > upper");
+        if (pj->dynamics) {
+          link.damping = pj->dynamics->damping;
+          link.friction = pj->dynamics->friction;
+          if (!std::isfinite(link.damping) || link.damping < 0)
+            throw InputError(path, jwhere + "/dynamics/@damping", "damping must be a number >= 0");
+          if (!std::isfinite(link.friction) || link.friction < 0)
+            throw InputError(path, jwhere + "/dynamics/@friction", "friction must be a number >= 0");
+        }
         link.q_index = model.num_positions_++;
       }
     }

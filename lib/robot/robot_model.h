@@ -47,6 +47,9 @@ struct Link {
   // on this joint's own acceleration only (rotor_inertia · gear_ratio², from the URDF's
   // <transmission>, robot/urdf_transmissions.h). 0: none.
   double armature = 0;
+  // The joint's own losses, from the URDF's <dynamics damping friction>: viscous damping
+  // (N·m·s/rad or N·s/m) and Coulomb friction (N·m or N) of the joint and its drive. 0: none.
+  double damping = 0, friction = 0;
   int q_index = -1;                        // index into q of the joint; -1 when fixed
   SpatialInertia inertia;
   std::vector<Geometry> collision;

@@ -412,7 +412,7 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   if (!r.Object(j, "/sim",
                 {"time_step_s", "solver_iterations", "solver_residual_threshold", "contact_slop_mm", "contact_erp",
                  "gravity_mps2", "robot_friction", "max_link_speed_mps", "max_penetration_mm", "persistent_contacts",
-                 "reflected_inertia_scale"})) {
+                 "reflected_inertia_scale", "joint_dynamics_scale"})) {
     return;
   }
   r.Number(j, "/sim", "time_step_s", Unit::kSi, kTimeStepS, &s->time_step_s);
@@ -437,6 +437,7 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
   r.Bool(j, "/sim", "persistent_contacts", &s->persistent_contacts);
   r.Number(j, "/sim", "reflected_inertia_scale", Unit::kSi, kInertiaScale, &s->reflected_inertia_scale);
+  r.Number(j, "/sim", "joint_dynamics_scale", Unit::kSi, kInertiaScale, &s->joint_dynamics_scale);
 }
 
 Json ParseFile(const std::string& path) {

@@ -171,6 +171,7 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
   sim["max_penetration_mm"] = FromSi(s.sim.max_penetration_m, Unit::kMm);
   sim["persistent_contacts"] = s.sim.persistent_contacts;
   sim["reflected_inertia_scale"] = s.sim.reflected_inertia_scale;
+  sim["joint_dynamics_scale"] = s.sim.joint_dynamics_scale;
   OJson& sensor = j["wrist_sensor"];
   sensor["force_noise_sigma_N"] = s.wrist_sensor.force_noise_sigma_N;
   sensor["torque_noise_sigma_Nm"] = s.wrist_sensor.torque_noise_sigma_Nm;

@@ -234,6 +234,11 @@ struct World::Impl {
     return v;
   }
 
+  // The joint's damping and Coulomb friction as simulated (the URDF's, scaled).
+  double Damping(const Link& l) const { return params.joint_dynamics_scale * l.damping; }
+  double Friction(const Link& l) const { return params.joint_dynamics_scale * l.friction; }
+  bool HasLosses(const Link& l) const { return Damping(l) > 0 || Friction(l) > 0; }
+
   // Puts motors and limit constraints in or out of the solver for this step.
   void UpdateActiveConstraints() {
     const auto& links = robot.links();
@@ -241,7 +246,8 @@ struct World::Impl {
       const Link& l = links[i];
       if (l.q_index < 0) continue;
       const int qi = l.q_index;
-      const bool want_motor = modes[qi] != JointMode::kTorque;
+      // A torque-driven joint with losses keeps its motor as the loss element (ApplyCommands).
+      const bool want_motor = modes[qi] != JointMode::kTorque || HasLosses(l);
       if (want_motor != motor_active[qi]) {
         if (want_motor)
           world->addMultiBodyConstraint(motors[qi].get());
@@ -283,6 +289,16 @@ struct World::Impl {
       switch (modes[qi]) {
         case JointMode::kTorque:
           mb.body->addJointTorque(q_bt_link[qi], std::clamp(c, -l.effort_max, l.effort_max));
+          if (HasLosses(l)) {
+            // Bullet's multibody has no joint losses (btMultiBodyLink::m_jointDamping is unused):
+            // a velocity motor towards rest whose impulse is bounded by the loss torque over the
+            // step. It applies Coulomb friction plus the viscous term at this step's speed, never
+            // more than stops the joint, so it holds a joint still under a torque below the
+            // friction (stiction) and stays stable however light the link is.
+            const double v = mb.body->getJointVel(q_bt_link[qi]);
+            motor->setMaxAppliedImpulse((Friction(l) + Damping(l) * std::abs(v)) * dt);
+            motor->setVelocityTarget(0.0, 1.0);
+          }
           break;
         case JointMode::kVelocity:
           mb.body->addJointTorque(q_bt_link[qi], g_ff[qi]);

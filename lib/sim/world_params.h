@@ -23,6 +23,9 @@ struct WorldParams {
   // The fraction of each joint's reflected rotor inertia (RobotModel Link::armature, from the
   // URDF) the simulated arm has: 0 a featherweight arm with no motors, 1 the URDF's.
   double reflected_inertia_scale = 0;
+  // The fraction of each joint's viscous damping and Coulomb friction (Link::damping, ::friction,
+  // from the URDF's <dynamics>) the simulated joints have: 0 lossless joints, 1 the URDF's.
+  double joint_dynamics_scale = 0;
   double robot_friction = 0.8;      // friction coefficient of robot links (gripper pads, arm)
   // Divergence bounds: a step that leaves them throws SimulationDiverged.
   double max_link_speed_mps = 20.0;   // any body point speed proxy: link/body COM speed (m/s)

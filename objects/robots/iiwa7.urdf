@@ -23,6 +23,7 @@
     <origin xyz="0 0 0.1575" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.967060" upper="2.967060" velocity="1.710423" effort="176"/>
+    <dynamics damping="0.5"/>
   </joint>
   <link name="iiwa_link_1">
     <inertial>
@@ -46,6 +47,7 @@
     <origin xyz="0 0 0.1825" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.094395" upper="2.094395" velocity="1.710423" effort="176"/>
+    <dynamics damping="0.5"/>
   </joint>
   <link name="iiwa_link_2">
     <inertial>
@@ -69,6 +71,7 @@
     <origin xyz="0 0 0.2175" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.967060" upper="2.967060" velocity="1.745329" effort="110"/>
+    <dynamics damping="0.5"/>
   </joint>
   <link name="iiwa_link_3">
     <inertial>
@@ -92,6 +95,7 @@
     <origin xyz="0 0 0.1825" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="-2.094395" upper="2.094395" velocity="2.268928" effort="110"/>
+    <dynamics damping="0.5"/>
   </joint>
   <link name="iiwa_link_4">
     <inertial>
@@ -115,6 +119,7 @@
     <origin xyz="0 0 0.2175" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.967060" upper="2.967060" velocity="2.443461" effort="110"/>
+    <dynamics damping="0.5"/>
   </joint>
   <link name="iiwa_link_5">
     <inertial>
@@ -138,6 +143,7 @@
     <origin xyz="0 0 0.1825" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.094395" upper="2.094395" velocity="3.141593" effort="40"/>
+    <dynamics damping="0.5"/>
   </joint>
   <link name="iiwa_link_6">
     <inertial>
@@ -161,6 +167,7 @@
     <origin xyz="0 0 0.0810" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.054326" upper="3.054326" velocity="3.141593" effort="40"/>
+    <dynamics damping="0.5"/>
   </joint>
   <link name="iiwa_link_7">
     <inertial>

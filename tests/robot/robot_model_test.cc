@@ -65,6 +65,7 @@ TEST(RobotModel, BadUrdfsNameTheFileAndElement) {
   ExpectInputError(kData + "/urdf/bad_gear_ratio.urdf", "transmission[@name='t1']/actuator/drake:gear_ratio/@value",
                    "finite number > 0, got \"lots\"");
   ExpectInputError(kData + "/urdf/rotor_unknown_joint.urdf", "/robot/transmission", "unknown joint 'j9'");
+  ExpectInputError(kData + "/urdf/bad_joint_damping.urdf", "joint[@name='j1']/dynamics/@damping", "number >= 0");
 }
 
 TEST(RobotModel, TheIiwa7sTransmissionsGiveEveryArmJointItsReflectedInertia) {
