@@ -180,11 +180,13 @@ TEST(World, TheWristSensorModelAtRestHasTheConfiguredMeanSpreadAndSpectrum) {
 }
 
 // The joint velocities after `steps` world steps from rest at q with the joint torques tau held
-// (every joint in torque mode, gravity off).
-VectorX VelocityAfterTorque(const RobotModel& m, double inertia_scale, const VectorX& q, const VectorX& tau, int steps) {
+// (every joint in torque mode, gravity off), the URDF's reflected inertia and joint losses scaled in.
+VectorX VelocityAfterTorque(const RobotModel& m, double inertia_scale, const VectorX& q, const VectorX& tau, int steps,
+                            double dynamics_scale = 0) {
   WorldParams p;
   p.gravity_W = Vector3::Zero();
   p.reflected_inertia_scale = inertia_scale;
+  p.joint_dynamics_scale = dynamics_scale;
   World world(m, Isometry3::Identity(), p);
   world.SetRobotState(q, VectorX::Zero(q.size()));
   world.SetJointModes(std::vector<JointMode>(q.size(), JointMode::kTorque));
@@ -247,19 +249,7 @@ TEST(World, ModelMassMatrixMatchesTheSimulatedArm) {
 // Joint losses from the URDF's <dynamics>: joint 7 of the featherweight arm (no rotors, gravity
 // off) driven by a constant torque, every other joint free. Viscous damping d: the joint settles at
 // q̇ = τ / (scale · d). Coulomb friction F: a torque below F leaves the joint at rest (stiction);
-// above it, the joint accelerates as a lossless one driven by τ − F.
-VectorX RunJointLosses(const RobotModel& m, double dynamics_scale, const VectorX& q, const VectorX& tau, int steps) {
-  WorldParams p;
-  p.gravity_W = Vector3::Zero();
-  p.joint_dynamics_scale = dynamics_scale;
-  World world(m, Isometry3::Identity(), p);
-  world.SetRobotState(q, VectorX::Zero(q.size()));
-  world.SetJointModes(std::vector<JointMode>(q.size(), JointMode::kTorque));
-  world.SetJointCommand(tau);
-  for (int k = 0; k < steps; ++k) world.Step();
-  return world.v();
-}
-
+// above it, the joint's speed grows with τ − F.
 TEST(World, UrdfJointDampingAndFrictionActOnTheJoint) {
   const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
   const int n = m.num_positions();
@@ -270,11 +260,11 @@ TEST(World, UrdfJointDampingAndFrictionActOnTheJoint) {
   q.head(7) << 0.3, 0.6, -0.2, -1.2, 0.4, 0.9, -0.5;
   const VectorX tau = VectorX::Unit(n, j7.q_index) * 0.2;
   for (double scale : {1.0, 0.5}) {
-    const VectorX v = RunJointLosses(m, scale, q, tau, 1500);
+    const VectorX v = VelocityAfterTorque(m, 0, q, tau, 1500, scale);
     EXPECT_NEAR(v[j7.q_index], 0.2 / (scale * 0.5), 0.02 * 0.2 / (scale * 0.5)) << "scale " << scale;
   }
   // Off (scale 0): no terminal velocity, the joint keeps accelerating.
-  EXPECT_GT(std::abs(RunJointLosses(m, 0.0, q, tau, 100)[j7.q_index]), 2 * 0.2 / 0.5);
+  EXPECT_GT(std::abs(VelocityAfterTorque(m, 0, q, tau, 100, 0.0)[j7.q_index]), 2 * 0.2 / 0.5);
 
   // Coulomb friction: the same arm with friction 1 N·m and no damping on every joint.
   std::ifstream in(DefaultRobotUrdfPath());
@@ -289,13 +279,13 @@ TEST(World, UrdfJointDampingAndFrictionActOnTheJoint) {
   ASSERT_DOUBLE_EQ(mf.links()[mf.ChildLinkOfJoint("iiwa_joint_7")].friction, 1.0);
   // (At rest up to the iterative solve: over 0.2 s the arm joints creep at under 1e-3 of the speed
   // the torque gives the lossless joint in 0.02 s.)
-  const VectorX below = RunJointLosses(mf, 1.0, q, VectorX::Unit(n, j7.q_index) * 0.8, 200);
-  const VectorX free = RunJointLosses(mf, 0.0, q, VectorX::Unit(n, j7.q_index) * 0.8, 20);
+  const VectorX below = VelocityAfterTorque(mf, 0, q, VectorX::Unit(n, j7.q_index) * 0.8, 200, 1.0);
+  const VectorX free = VelocityAfterTorque(mf, 0, q, VectorX::Unit(n, j7.q_index) * 0.8, 20, 0.0);
   EXPECT_GT(std::abs(free[j7.q_index]), 1.0);
   EXPECT_LT(below.head(7).cwiseAbs().maxCoeff(), 1e-3 * std::abs(free[j7.q_index]));
   // Above it the joint accelerates with τ − F: twice the net torque, twice the speed.
-  const VectorX above = RunJointLosses(mf, 1.0, q, VectorX::Unit(n, j7.q_index) * 1.5, 20);
-  const VectorX above2 = RunJointLosses(mf, 1.0, q, VectorX::Unit(n, j7.q_index) * 2.0, 20);
+  const VectorX above = VelocityAfterTorque(mf, 0, q, VectorX::Unit(n, j7.q_index) * 1.5, 20, 1.0);
+  const VectorX above2 = VelocityAfterTorque(mf, 0, q, VectorX::Unit(n, j7.q_index) * 2.0, 20, 1.0);
   EXPECT_GT(above[j7.q_index], 0.1);
   EXPECT_NEAR(above2[j7.q_index], 2 * above[j7.q_index], 0.02 * above2[j7.q_index]);
 }
