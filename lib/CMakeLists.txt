@@ -12,6 +12,7 @@ add_library(kpam2_core STATIC
   robot/kinematics.cc
   sensing/wrench.cc
   sensing/ft_sensor.cc
+  sensing/joint_torque_wrench.cc
   control/velocity_controller.cc
   control/torque_controller.cc
   perception/kinematic_tracker.cc

@@ -27,8 +27,20 @@ void ReadWristSensor(FieldReader& r, const Json& root, FtSensorParams* s) {
   const Json& j = root.at("wrist_sensor");
   if (!r.Object(j, "/wrist_sensor",
                 {"force_noise_sigma_N", "torque_noise_sigma_Nm", "cutoff_hz", "force_drift_N_per_sqrt_s",
-                 "torque_drift_Nm_per_sqrt_s", "delay_ms"}))
+                 "torque_drift_Nm_per_sqrt_s", "delay_ms", "source", "joint_torque_noise_sigma_Nm"}))
     return;
+  if (j.contains("source")) {
+    std::string source;
+    r.String(j, "/wrist_sensor", "source", true, &source);
+    if (source == "wrist_ft") {
+      s->source = FtSensorParams::Source::kWristFt;
+    } else if (source == "joint_torques") {
+      s->source = FtSensorParams::Source::kJointTorques;
+    } else if (!source.empty()) {
+      r.Error("/wrist_sensor/source", "expected \"wrist_ft\" or \"joint_torques\", got " + internal::Excerpt(j.at("source")));
+    }
+  }
+  r.Number(j, "/wrist_sensor", "joint_torque_noise_sigma_Nm", Unit::kSi, kTorqueNoiseNm, &s->joint_torque_noise_sigma_Nm);
   r.Number(j, "/wrist_sensor", "force_noise_sigma_N", Unit::kSi, kForceNoiseN, &s->force_noise_sigma_N);
   r.Number(j, "/wrist_sensor", "torque_noise_sigma_Nm", Unit::kSi, kTorqueNoiseNm, &s->torque_noise_sigma_Nm);
   r.Number(j, "/wrist_sensor", "cutoff_hz", Unit::kSi, kCutoffHz, &s->cutoff_hz);

@@ -179,6 +179,8 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
   sensor["force_drift_N_per_sqrt_s"] = s.wrist_sensor.force_drift_N_per_sqrt_s;
   sensor["torque_drift_Nm_per_sqrt_s"] = s.wrist_sensor.torque_drift_Nm_per_sqrt_s;
   sensor["delay_ms"] = FromSi(s.wrist_sensor.delay_s, Unit::kMm);
+  sensor["source"] = s.wrist_sensor.source == FtSensorParams::Source::kJointTorques ? "joint_torques" : "wrist_ft";
+  sensor["joint_torque_noise_sigma_Nm"] = s.wrist_sensor.joint_torque_noise_sigma_Nm;
   OJson& actuation = j["actuation"];
   actuation["control_period_ms"] =  // 0 (a Scenario made in code): the time step
       FromSi(s.actuation.control_period_s > 0 ? s.actuation.control_period_s : s.sim.time_step_s, Unit::kMm);

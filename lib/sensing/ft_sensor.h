@@ -21,6 +21,12 @@ struct FtSensorParams {
   double force_drift_N_per_sqrt_s = 0.0;
   double torque_drift_Nm_per_sqrt_s = 0.0;
   double delay_s = 0.0;  // the reading returned is the one from this long ago (whole calls of dt_s)
+  // Where the wrench comes from: a wrist force/torque sensor (the simulator's ideal wrench), or
+  // estimated from joint torque sensors (sensing/joint_torque_wrench.h) with white noise of this σ
+  // on each joint's reading; either then gets the noise, drift, filter and delay above.
+  enum class Source { kWristFt, kJointTorques };
+  Source source = Source::kWristFt;
+  double joint_torque_noise_sigma_Nm = 0.0;
 };
 
 struct FtSensorState {

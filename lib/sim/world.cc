@@ -46,15 +46,6 @@ struct BodyState {
 
 }  // namespace
 
-std::string ToString(DivergenceReason reason) {
-  switch (reason) {
-    case DivergenceReason::kNotFinite: return "not_finite";
-    case DivergenceReason::kSpeed: return "speed";
-    case DivergenceReason::kPenetration: return "penetration";
-  }
-  return "unknown";
-}
-
 struct World::Impl {
   WorldParams params;
   RobotModel robot;
@@ -79,6 +70,8 @@ struct World::Impl {
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
   std::vector<std::unique_ptr<btMultiBodyGearConstraint>> gears;  // joint ↔ its rotor (mb.rotors)
   std::vector<bool> motor_active, limit_active;
+  VectorX applied_torque;      // per q: what addJointTorque gave the joint this step
+  VectorX sensed_torque;       // per q: JointTorquesSensed()
   static constexpr double kLimitActivation = 0.05;  // rad or m
   static constexpr int kRotorInnerIterations = 5;
   std::vector<int> q_bt_link;                                      // q index → Bullet link
@@ -271,6 +264,7 @@ struct World::Impl {
   void ApplyCommands() {
     UpdateActiveConstraints();
     mb.body->clearForcesAndTorques();
+    applied_torque = VectorX::Zero(robot.num_positions());
     const double dt = params.time_step_s;
     const auto& links = robot.links();
     // Motor-driven joints get the model's gravity torque as feedforward, as a robot's own joint
@@ -288,13 +282,13 @@ struct World::Impl {
       const double c = command[qi];
       switch (modes[qi]) {
         case JointMode::kTorque:
-          mb.body->addJointTorque(q_bt_link[qi], std::clamp(c, -l.effort_max, l.effort_max));
+          applied_torque[qi] = std::clamp(c, -l.effort_max, l.effort_max);
+          mb.body->addJointTorque(q_bt_link[qi], applied_torque[qi]);
           if (HasLosses(l)) {
-            // Bullet's multibody has no joint losses (btMultiBodyLink::m_jointDamping is unused):
-            // a velocity motor towards rest whose impulse is bounded by the loss torque over the
-            // step. It applies Coulomb friction plus the viscous term at this step's speed, never
-            // more than stops the joint, so it holds a joint still under a torque below the
-            // friction (stiction) and stays stable however light the link is.
+            // Bullet's multibody has no joint losses (btMultiBodyLink::m_jointDamping is unused): a
+            // velocity motor towards rest, its impulse bounded by Coulomb friction plus the viscous
+            // term at this speed. It never does more than stop the joint: stiction, and stable
+            // however light the link.
             const double v = mb.body->getJointVel(q_bt_link[qi]);
             motor->setMaxAppliedImpulse((Friction(l) + Damping(l) * std::abs(v)) * dt);
             motor->setVelocityTarget(0.0, 1.0);
@@ -302,6 +296,7 @@ struct World::Impl {
           break;
         case JointMode::kVelocity:
           mb.body->addJointTorque(q_bt_link[qi], g_ff[qi]);
+          applied_torque[qi] = g_ff[qi];
           motor->setMaxAppliedImpulse(l.effort_max * dt);
           motor->setVelocityTarget(std::clamp(c, -l.v_max, l.v_max), 1.0);
           break;
@@ -309,11 +304,27 @@ struct World::Impl {
           constexpr double kPositionGain = 20.0;  // 1/s: velocity per unit position error
           const double q = mb.body->getJointPos(q_bt_link[qi]);
           mb.body->addJointTorque(q_bt_link[qi], g_ff[qi]);
+          applied_torque[qi] = g_ff[qi];
           motor->setMaxAppliedImpulse(l.effort_max * dt);
           motor->setVelocityTarget(std::clamp(kPositionGain * (c - q), -l.v_max, l.v_max), 1.0);
           break;
         }
       }
+    }
+  }
+
+  // The link-side joint torques of the step from v_before: the torque added, the motor's and the
+  // limit's impulses over the step, less the rotor's share A·q̈ (it turns with its joint).
+  void RecordSensedTorques(const VectorX& v_before) {
+    const double dt = params.time_step_s;
+    const VectorX qdd = (V() - v_before) / dt;
+    sensed_torque = applied_torque;
+    for (const Link& l : robot.links()) {
+      const int qi = l.q_index;
+      if (qi < 0) continue;
+      if (motor_active[qi]) sensed_torque[qi] += motors[qi]->getAppliedImpulse(0) / dt;
+      if (limit_active[qi]) sensed_torque[qi] += limits[qi]->getAppliedImpulse(0) / dt;
+      sensed_torque[qi] -= params.reflected_inertia_scale * l.armature * qdd[qi] * !mb.rotors.empty();
     }
   }
 
@@ -474,6 +485,7 @@ void World::SetBodyPose(int body, const Isometry3& X_WO) {
 
 void World::Step() {
   Impl& s = *impl_;
+  const VectorX v_before = s.V();
   s.ApplyCommands();
   if (!s.params.persistent_contacts) {
     btDispatcher& dispatcher = *s.world->getDispatcher();
@@ -481,11 +493,15 @@ void World::Step() {
   }
   s.world->stepSimulation(s.params.time_step_s, 0, s.params.time_step_s);
   s.time += s.params.time_step_s;
+  s.RecordSensedTorques(v_before);
   s.ProcessContactsAndSensor();
   s.CheckDivergence();
 }
 
 double World::time_s() const { return impl_->time; }
+VectorX World::JointTorquesSensed() const {  // zero before the first step
+  return impl_->sensed_torque.size() ? impl_->sensed_torque : VectorX::Zero(impl_->robot.num_positions());
+}
 VectorX World::q() const { return impl_->Q(); }
 VectorX World::v() const { return impl_->V(); }
 

@@ -37,7 +37,14 @@ struct Contact {
 };
 
 enum class DivergenceReason { kNotFinite, kSpeed, kPenetration };
-std::string ToString(DivergenceReason reason);
+inline std::string ToString(DivergenceReason reason) {
+  switch (reason) {
+    case DivergenceReason::kNotFinite: return "not_finite";
+    case DivergenceReason::kSpeed: return "speed";
+    case DivergenceReason::kPenetration: return "penetration";
+  }
+  return "unknown";
+}
 
 class SimulationDiverged : public std::runtime_error {
  public:
@@ -96,6 +103,11 @@ class World {
   // last step: contact forces + gravity − inertial forces of the tool subtree. A 1 kg tool at rest
   // reads f = m g (pointing down in W).
   Vector6 CalcSensorWrench() const;
+  // What ideal joint torque sensors on the gear outputs read over the last step, per q index
+  // (N·m or N): the torque the link side of each joint received — the drive's command or servo,
+  // the joint's losses and limit stop, less what accelerated its reflected rotor inertia. Zero
+  // before the first step.
+  VectorX JointTorquesSensed() const;
   // The net contact force [τ about S; f] on the tool side (gripper and attached bodies) from
   // everything else over the last step, in W: what the wrist sensor sees of contact.
   Vector6 tool_contact_wrench_W() const;

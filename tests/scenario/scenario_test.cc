@@ -273,6 +273,11 @@ const BadCase kBadCases[] = {
      "/wrist_sensor/force_noise_sigma_N", "[0, 100]"},
     {"unknown wrist sensor key", R"({"wrist_sensor": {"cutoff": 30}})", "/wrist_sensor/cutoff", "cutoff_hz"},
     {"wrist sensor not an object", R"({"wrist_sensor": 0.3})", "/wrist_sensor", "object"},
+    {"unknown wrench source", R"({"wrist_sensor": {"source": "joints"}})", "/wrist_sensor/source", "joint_torques"},
+    {"negative joint torque noise", R"({"wrist_sensor": {"joint_torque_noise_sigma_Nm": -1}})",
+     "/wrist_sensor/joint_torque_noise_sigma_Nm", "[0, 10]"},
+    {"joint dynamics scale out of range", R"({"sim": {"joint_dynamics_scale": 11}})", "/sim/joint_dynamics_scale",
+     "[0, 10]"},
     {"command delay not whole steps", R"({"actuation": {"command_delay_ms": 1.5}})", "/actuation/command_delay_ms",
      "whole number of the simulator's time steps (1.0000 ms)"},
     {"control period of zero", R"({"actuation": {"control_period_ms": 0}})", "/actuation/control_period_ms",
@@ -460,12 +465,15 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.sim.max_penetration_m, b.sim.max_penetration_m);
   EXPECT_EQ(a.sim.persistent_contacts, b.sim.persistent_contacts);
   EXPECT_EQ(a.sim.reflected_inertia_scale, b.sim.reflected_inertia_scale);
+  EXPECT_EQ(a.sim.joint_dynamics_scale, b.sim.joint_dynamics_scale);
   EXPECT_EQ(a.wrist_sensor.force_noise_sigma_N, b.wrist_sensor.force_noise_sigma_N);
   EXPECT_EQ(a.wrist_sensor.torque_noise_sigma_Nm, b.wrist_sensor.torque_noise_sigma_Nm);
   EXPECT_EQ(a.wrist_sensor.cutoff_hz, b.wrist_sensor.cutoff_hz);
   EXPECT_EQ(a.wrist_sensor.force_drift_N_per_sqrt_s, b.wrist_sensor.force_drift_N_per_sqrt_s);
   EXPECT_EQ(a.wrist_sensor.torque_drift_Nm_per_sqrt_s, b.wrist_sensor.torque_drift_Nm_per_sqrt_s);
   EXPECT_EQ(a.wrist_sensor.delay_s, b.wrist_sensor.delay_s);
+  EXPECT_EQ(a.wrist_sensor.source, b.wrist_sensor.source);
+  EXPECT_EQ(a.wrist_sensor.joint_torque_noise_sigma_Nm, b.wrist_sensor.joint_torque_noise_sigma_Nm);
   EXPECT_EQ(a.actuation.control_period_s, b.actuation.control_period_s);
   EXPECT_EQ(a.actuation.command_delay_s, b.actuation.command_delay_s);
   EXPECT_EQ(a.renders, b.renders);
@@ -488,9 +496,10 @@ const char* kFullPatch = R"({
     "sim": {"time_step_s": 0.0007, "solver_iterations": 33, "solver_residual_threshold": 1e-10,
             "contact_slop_mm": 0.0033, "contact_erp": 0.33, "gravity_mps2": [0.1, -0.2, -9.79],
             "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3,
-            "persistent_contacts": true, "reflected_inertia_scale": 0.37},
+            "persistent_contacts": true, "reflected_inertia_scale": 0.37, "joint_dynamics_scale": 0.45},
     "wrist_sensor": {"force_noise_sigma_N": 0.31, "torque_noise_sigma_Nm": 0.011, "cutoff_hz": 33,
-                     "force_drift_N_per_sqrt_s": 0.021, "torque_drift_Nm_per_sqrt_s": 0.0013, "delay_ms": 2.1},
+                     "force_drift_N_per_sqrt_s": 0.021, "torque_drift_Nm_per_sqrt_s": 0.0013, "delay_ms": 2.1,
+                     "source": "joint_torques", "joint_torque_noise_sigma_Nm": 0.07},
     "actuation": {"control_period_ms": 2.1, "command_delay_ms": 1.4},
     "renders": 7})";
 

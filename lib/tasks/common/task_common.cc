@@ -7,6 +7,7 @@
 #include <deque>
 
 #include "robot/kinematics.h"
+#include "sensing/joint_torque_wrench.h"
 #include "tasks/common/contact_profile.h"
 #include "perception/kinematic_tracker.h"
 #include "sim/robot_io.h"
@@ -66,6 +67,23 @@ sim::BodySpec FromInstance(const objects::ObjectInstance& o, const Isometry3& X_
   b.X_WO = X_WO;
   b.friction = 0.3;
   return b;
+}
+
+// The wrench a wrist reading starts from: the simulator's at the sensor, or (source joint_torques)
+// its estimate from the joint torque sensors' readings of the last step, each with white noise,
+// with q̈ from the velocities before and after that step. `robot`: the arm as the controller knows
+// it (no payload).
+Vector6 SensedWrench(const sim::World& world, const RobotModel& robot, const FtSensorParams& p,
+                     const VectorX& v_before_step, Rng& rng) {
+  if (p.source == FtSensorParams::Source::kWristFt) return world.CalcSensorWrench();
+  VectorX tau = world.JointTorquesSensed();
+  if (p.joint_torque_noise_sigma_Nm > 0)
+    for (int i = 0; i < tau.size(); ++i) tau[i] += p.joint_torque_noise_sigma_Nm * rng.Normal();
+  const double dt = world.params().time_step_s;
+  const VectorX qdd = (world.v() - v_before_step) / dt;
+  return EstimateSensorWrenchFromJointTorques(robot, CalcLinkPoses(robot, world.X_WB(), world.q()), qdd, tau,
+                                              robot.ChildLinkOfJoint(ArmFrames{}.sensor_joint),
+                                              world.params().gravity_W);
 }
 
 RobotModel IdentifyPayload(const RobotModel& robot, const VectorX& q, const Vector6& F_rest_S, const Isometry3& X_GK_est,
@@ -180,8 +198,10 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   int f_count = 0;
   try {
     for (double t = 0; t < kPayloadId_s; t += dt) {
+      const VectorX v_before = world.v();
       world.Step();
-      F_sum += MeasureWrench(c.sensor, world.CalcSensorWrench(), dt, sensor_rng, sensor_state);
+      F_sum += MeasureWrench(c.sensor, SensedWrench(world, robot, c.sensor, v_before, sensor_rng), dt, sensor_rng,
+                             sensor_state);
       ++f_count;
     }
   } catch (const sim::SimulationDiverged& e) {
@@ -214,6 +234,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   const double period_s = static_cast<double>(period_steps) * dt;
   std::deque<std::pair<long, JointCommand>> in_flight;  // (the step it applies from, the command)
   long step = 0;
+  VectorX v_before_step = world.v();  // joint velocities before the last world step
   AgentOutput a;  // the last control step's
   try {
     while (world.time_s() - t_start < c.time_limit_s) {
@@ -223,7 +244,8 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
       if (control) {
         r.time_s = world.time_s() - t_start;
         r.robot = sim::MeasureRobotState(world);
-        r.F_S_S = MeasureWrench(c.sensor, world.CalcSensorWrench(), period_s, sensor_rng, sensor_state);
+        r.F_S_S = MeasureWrench(c.sensor, SensedWrench(world, robot, c.sensor, v_before_step, sensor_rng), period_s,
+                                sensor_rng, sensor_state);
         const PerceivedKeypoints p = perception.Calc(robot, r);
         in.time_s = r.time_s;
         in.dt_s = period_s;
@@ -245,6 +267,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
         in_flight.pop_front();
       }
       const auto step_start = Clock::now();
+      if (c.sensor.source != FtSensorParams::Source::kWristFt) v_before_step = world.v();
       world.Step();
       out.physics_wall_s += std::chrono::duration<double>(Clock::now() - step_start).count();
       ++out.steps;
