@@ -83,6 +83,7 @@ study() {
   t0=$(date +%s)
   build/kpam2 sweep "$scenario" "${sweep_args[@]}" --out "$out/$name" -j "$jobs" --overwrite --quiet --render none >/dev/null
   "$py" scripts/plot_sweep.py "$out/$name" "${plot_refs[@]}" >/dev/null
+  "$py" scripts/sweep_cost.py "$out/$name"
   timing+=("| \`$name\` | $(( $(date +%s) - t0 )) |")
 }
 
@@ -134,11 +135,15 @@ for t in wiping peg_hole lego_block usb_port; do
 done
 
 # The contact solve's convergence (closed loop, the insertion tasks): iterations, contact
-# persistence, the time step (the control period kept at 1 ms).
+# persistence, the time step (the control period kept at 1 ms), friction ±30 %; each study's
+# cost.md has what every setting cost.
 for t in peg_hole lego_block usb_port; do
   study "solver_iterations_$t" "scenarios/paper/$t.json" "$t: closed loop vs solver iterations" \
-    "The paper $t scenario's closed loop with 10, 20 (the scenarios'), 50 and 100 contact solver iterations per 1 ms step: a convergence check of the contact solve." \
-    --methods closed_loop --vary /sim/solver_iterations=10,20,50,100
+    "The paper $t scenario's closed loop with 10, 20 (the scenarios'), 50, 100 and 200 contact solver iterations per 1 ms step: a convergence check of the contact solve." \
+    --methods closed_loop --vary /sim/solver_iterations=10,20,50,100,200
+  study "friction_$t" "scenarios/paper/$t.json" "$t: closed loop vs friction" \
+    "The paper $t scenario's closed loop with every friction coefficient (robot, objects, fixtures) at 0.7, 1 (the scenarios') and 1.3 times its value: how much the outcome rests on one friction model." \
+    --methods closed_loop --vary /sim/friction_scale=0.7,1,1.3
   study "contact_settings_$t" "scenarios/paper/$t.json" "$t: closed loop vs contact persistence and time step" \
     "The paper $t scenario's closed loop with Bullet's persistent contact points off (the scenarios') and on, each at a 1 ms and a 0.5 ms world step (the controller's period 1 ms throughout)." \
     --methods closed_loop \

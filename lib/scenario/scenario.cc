@@ -412,7 +412,7 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   if (!r.Object(j, "/sim",
                 {"time_step_s", "solver_iterations", "solver_residual_threshold", "contact_slop_mm", "contact_erp",
                  "gravity_mps2", "robot_friction", "max_link_speed_mps", "max_penetration_mm", "persistent_contacts",
-                 "reflected_inertia_scale", "joint_dynamics_scale"})) {
+                 "reflected_inertia_scale", "joint_dynamics_scale", "friction_scale"})) {
     return;
   }
   r.Number(j, "/sim", "time_step_s", Unit::kSi, kTimeStepS, &s->time_step_s);
@@ -433,6 +433,7 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
     }
   }
   r.Number(j, "/sim", "robot_friction", Unit::kSi, kFriction, &s->robot_friction);
+  r.Number(j, "/sim", "friction_scale", Unit::kSi, kInertiaScale, &s->friction_scale);
   r.Number(j, "/sim", "max_link_speed_mps", Unit::kSi, kLinkSpeed, &s->max_link_speed_mps);
   r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
   r.Bool(j, "/sim", "persistent_contacts", &s->persistent_contacts);

@@ -167,6 +167,7 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
   sim["contact_erp"] = s.sim.contact_erp;
   sim["gravity_mps2"] = OJson::array({s.sim.gravity_W.x(), s.sim.gravity_W.y(), s.sim.gravity_W.z()});
   sim["robot_friction"] = s.sim.robot_friction;
+  sim["friction_scale"] = s.sim.friction_scale;
   sim["max_link_speed_mps"] = s.sim.max_link_speed_mps;
   sim["max_penetration_mm"] = FromSi(s.sim.max_penetration_m, Unit::kMm);
   sim["persistent_contacts"] = s.sim.persistent_contacts;

@@ -139,7 +139,7 @@ struct World::Impl {
     double mu = params.robot_friction;
     for (const auto& b : bodies)
       if (b.attached && b.attached_link == model_link) mu = b.spec.friction;
-    col->setFriction(mu);
+    col->setFriction(params.friction_scale * mu);
     col->setRestitution(0);
     // The fixed base is static: no contact rows against the table it stands on.
     if (bt_link < 0) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
@@ -430,7 +430,7 @@ int World::AddBody(const BodySpec& spec) {
   if (!shape) throw std::invalid_argument("body " + spec.name + " has no collision geometry");
   btRigidBody::btRigidBodyConstructionInfo ci(mass, nullptr, shape, ToBt(moments));
   ci.m_startWorldTransform = ToBt(spec.X_WO * b.X_OI);
-  ci.m_friction = spec.friction;
+  ci.m_friction = s.params.friction_scale * spec.friction;
   ci.m_restitution = 0;
   ci.m_linearDamping = 0;
   ci.m_angularDamping = 0;

@@ -27,6 +27,8 @@ struct WorldParams {
   // from the URDF's <dynamics>) the simulated joints have: 0 lossless joints, 1 the URDF's.
   double joint_dynamics_scale = 0;
   double robot_friction = 0.8;      // friction coefficient of robot links (gripper pads, arm)
+  double friction_scale = 1.0;      // every friction coefficient (robot's, bodies') times this
+
   // Divergence bounds: a step that leaves them throws SimulationDiverged.
   double max_link_speed_mps = 20.0;   // any body point speed proxy: link/body COM speed (m/s)
   double max_penetration_m = 0.01;    // deepest contact penetration allowed (m)

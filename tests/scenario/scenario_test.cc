@@ -466,6 +466,7 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.sim.persistent_contacts, b.sim.persistent_contacts);
   EXPECT_EQ(a.sim.reflected_inertia_scale, b.sim.reflected_inertia_scale);
   EXPECT_EQ(a.sim.joint_dynamics_scale, b.sim.joint_dynamics_scale);
+  EXPECT_EQ(a.sim.friction_scale, b.sim.friction_scale);
   EXPECT_EQ(a.wrist_sensor.force_noise_sigma_N, b.wrist_sensor.force_noise_sigma_N);
   EXPECT_EQ(a.wrist_sensor.torque_noise_sigma_Nm, b.wrist_sensor.torque_noise_sigma_Nm);
   EXPECT_EQ(a.wrist_sensor.cutoff_hz, b.wrist_sensor.cutoff_hz);
@@ -496,7 +497,8 @@ const char* kFullPatch = R"({
     "sim": {"time_step_s": 0.0007, "solver_iterations": 33, "solver_residual_threshold": 1e-10,
             "contact_slop_mm": 0.0033, "contact_erp": 0.33, "gravity_mps2": [0.1, -0.2, -9.79],
             "robot_friction": 0.77, "max_link_speed_mps": 13.3, "max_penetration_mm": 7.3,
-            "persistent_contacts": true, "reflected_inertia_scale": 0.37, "joint_dynamics_scale": 0.45},
+            "persistent_contacts": true, "reflected_inertia_scale": 0.37, "joint_dynamics_scale": 0.45,
+            "friction_scale": 0.71},
     "wrist_sensor": {"force_noise_sigma_N": 0.31, "torque_noise_sigma_Nm": 0.011, "cutoff_hz": 33,
                      "force_drift_N_per_sqrt_s": 0.021, "torque_drift_Nm_per_sqrt_s": 0.0013, "delay_ms": 2.1,
                      "source": "joint_torques", "joint_torque_noise_sigma_Nm": 0.07},

@@ -156,6 +156,41 @@ TEST(World, FreeBoxComesToRestOnTheTable) {
   EXPECT_NEAR(normal, 0.2 * 9.81, 0.02 * 0.2 * 9.81);  // the table carries its weight
 }
 
+// sim.friction_scale scales every friction coefficient: a box (μ 0.3) on the table (μ 0.5) has
+// 2ab/(a+b) = 0.375 between them; with gravity tilted to tan θ = 0.32 it stays put at scale 1 and
+// slides at scale 0.7 (0.26 < 0.32) with the acceleration g (sin θ − μ cos θ).
+TEST(World, FrictionScaleDecidesWhetherABoxSlides) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const double g = 9.81, tan_theta = 0.32, theta = std::atan(tan_theta);
+  for (double scale : {1.0, 0.7}) {
+    WorldParams p;
+    p.friction_scale = scale;
+    p.gravity_W = Vector3(g * std::sin(theta), 0, -g * std::cos(theta));
+    World world(m, Isometry3::Identity(), p);
+    world.AddBody(Table());
+    BodySpec box;
+    box.name = "box";
+    const Vector3 size(0.05, 0.05, 0.05);
+    box.collision = {testing::Box(size, Vector3::Zero())};
+    box.inertia = BoxInertia(0.2, size);
+    box.X_WO.translation() = Vector3(0.6, 0.4, 0.025);
+    box.friction = 0.3;
+    const int id = world.AddBody(box);
+    for (int i = 0; i < 200; ++i) world.Step();  // settles onto the table
+    const double x0 = world.BodyPose(id).translation().x(), v0 = world.BodyVelocity(id)[3];
+    const double T = 0.3;
+    for (int i = 0; i < 300; ++i) world.Step();
+    const double moved = world.BodyPose(id).translation().x() - x0, dv = world.BodyVelocity(id)[3] - v0;
+    if (scale == 1.0) {
+      EXPECT_LT(std::abs(moved), 1e-4);
+    } else {
+      const double mu = 0.7 * 2 * 0.3 * 0.5 / (0.3 + 0.5);
+      const double a = g * (std::sin(theta) - mu * std::cos(theta));
+      EXPECT_NEAR(dv, a * T, 0.05 * a * T);
+    }
+  }
+}
+
 TEST(World, NonFiniteTorqueIsATypedDivergenceNotACrash) {
   const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
   World world(m, Isometry3::Identity(), WorldParams{});
