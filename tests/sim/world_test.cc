@@ -137,17 +137,22 @@ TEST(World, JointTorqueWrenchEstimateReadsTheHeldObjectAsTheWristSensorDoes) {
   EXPECT_LT(worst_tau, 0.06 * Angular(ideal).norm()) << "torque error while swinging";
 }
 
-TEST(World, FreeBoxComesToRestOnTheTable) {
-  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
-  World world(m, Isometry3::Identity(), WorldParams{});
-  world.AddBody(Table());
+// A free 0.2 kg, 50 mm cube, its centre at p_W (friction: BodySpec's default 0.3).
+BodySpec FreeCube(const Vector3& p_W) {
   BodySpec box;
   box.name = "box";
   const Vector3 size(0.05, 0.05, 0.05);
   box.collision = {testing::Box(size, Vector3::Zero())};
   box.inertia = BoxInertia(0.2, size);
-  box.X_WO.translation() = Vector3(0.6, 0.4, 0.1);
-  const int id = world.AddBody(box);
+  box.X_WO.translation() = p_W;
+  return box;
+}
+
+TEST(World, FreeBoxComesToRestOnTheTable) {
+  const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  World world(m, Isometry3::Identity(), WorldParams{});
+  world.AddBody(Table());
+  const int id = world.AddBody(FreeCube(Vector3(0.6, 0.4, 0.1)));
   for (int i = 0; i < 800; ++i) world.Step();
   EXPECT_NEAR(world.BodyPose(id).translation().z(), 0.025, 2e-4);
   EXPECT_LT(world.BodyVelocity(id).norm(), 1e-3);
@@ -168,14 +173,7 @@ TEST(World, FrictionScaleDecidesWhetherABoxSlides) {
     p.gravity_W = Vector3(g * std::sin(theta), 0, -g * std::cos(theta));
     World world(m, Isometry3::Identity(), p);
     world.AddBody(Table());
-    BodySpec box;
-    box.name = "box";
-    const Vector3 size(0.05, 0.05, 0.05);
-    box.collision = {testing::Box(size, Vector3::Zero())};
-    box.inertia = BoxInertia(0.2, size);
-    box.X_WO.translation() = Vector3(0.6, 0.4, 0.025);
-    box.friction = 0.3;
-    const int id = world.AddBody(box);
+    const int id = world.AddBody(FreeCube(Vector3(0.6, 0.4, 0.025)));
     for (int i = 0; i < 200; ++i) world.Step();  // settles onto the table
     const double x0 = world.BodyPose(id).translation().x(), v0 = world.BodyVelocity(id)[3];
     const double T = 0.3;
