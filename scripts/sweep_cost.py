@@ -25,11 +25,12 @@ def main():
         for line in open(trials):
             r = json.loads(line)
             sim[r["id"]] = r.get("sim_time_s") or 0.0
-        wall = 0.0
+        walls = {}  # the last line per trial (a resumed run may have appended one again)
         for line in open(timing):
             t = json.loads(line)
             if t["id"] in sim:
-                wall += t["wall_s"]
+                walls[t["id"]] = t["wall_s"]
+        wall = sum(walls.values())
         total_sim = sum(sim.values())
         rows.append((name, len(sim), total_sim, wall, wall / total_sim if total_sim > 0 else float("nan")))
     out = ["## What each point cost", "",

@@ -5,8 +5,10 @@
 // every contact do to the arm, mapped to the sensor frame S through the chain's Jacobian:
 //   F_ext = −(J_S J_Sᵀ)⁻¹ J_S (τ − M q̈ − g),   F_S_S ≈ F_ext + the modelled tool side's weight,
 // what a wrist sensor would read. Its errors are a real robot's: velocity-product (Coriolis)
-// terms are not modelled, q̈ comes from differenced velocities, contacts on the arm's links are
-// read as wrenches at the wrist, and the torque sensors' noise enters through (J_S J_Sᵀ)⁻¹ J_S.
+// terms are not modelled, q̈ comes from differenced velocities, the modelled gripper's inertial
+// wrench (−m·a, in a wrist sensor's reading) is left out, contacts on the arm's links and a joint
+// at its limit stop are read as wrenches at the wrist, and the torque sensors' noise enters
+// through (J_S J_Sᵀ)⁻¹ J_S.
 #pragma once
 
 #include <vector>

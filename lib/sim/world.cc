@@ -209,6 +209,7 @@ struct World::Impl {
       mb.body->setJointVel(q_bt_link[i], v[i]);
     }
     for (const auto& [joint, rotor] : mb.rotors) mb.body->setJointVel(rotor, mb.body->getJointVel(joint));
+    sensed_torque = VectorX::Zero(robot.num_positions());  // no step since
     btAlignedObjectArray<btQuaternion> w2l;
     btAlignedObjectArray<btVector3> origin;
     mb.body->forwardKinematics(w2l, origin);
@@ -313,8 +314,9 @@ struct World::Impl {
     }
   }
 
-  // The link-side joint torques of the step from v_before: the torque added, the motor's and the
-  // limit's impulses over the step, less the rotor's share A·q̈ (it turns with its joint).
+  // The link-side joint torques of the step from v_before: the torque added and the motor's
+  // impulse over the step, less the rotor's share A·q̈ (it turns with its joint). A limit stop acts
+  // between the link and its parent, not through the drive: the sensor does not see it.
   void RecordSensedTorques(const VectorX& v_before) {
     const double dt = params.time_step_s;
     const VectorX qdd = (V() - v_before) / dt;
@@ -323,7 +325,6 @@ struct World::Impl {
       const int qi = l.q_index;
       if (qi < 0) continue;
       if (motor_active[qi]) sensed_torque[qi] += motors[qi]->getAppliedImpulse(0) / dt;
-      if (limit_active[qi]) sensed_torque[qi] += limits[qi]->getAppliedImpulse(0) / dt;
       sensed_torque[qi] -= params.reflected_inertia_scale * l.armature * qdd[qi] * !mb.rotors.empty();
     }
   }
@@ -499,9 +500,7 @@ void World::Step() {
 }
 
 double World::time_s() const { return impl_->time; }
-VectorX World::JointTorquesSensed() const {  // zero before the first step
-  return impl_->sensed_torque.size() ? impl_->sensed_torque : VectorX::Zero(impl_->robot.num_positions());
-}
+VectorX World::JointTorquesSensed() const { return impl_->sensed_torque; }
 VectorX World::q() const { return impl_->Q(); }
 VectorX World::v() const { return impl_->V(); }
 

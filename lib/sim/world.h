@@ -104,9 +104,9 @@ class World {
   // reads f = m g (pointing down in W).
   Vector6 CalcSensorWrench() const;
   // What ideal joint torque sensors on the gear outputs read over the last step, per q index
-  // (N·m or N): the torque the link side of each joint received — the drive's command or servo,
-  // the joint's losses and limit stop, less what accelerated its reflected rotor inertia. Zero
-  // before the first step.
+  // (N·m or N): the torque the drive passed to the link side of each joint — its command or
+  // servo, less the joint's losses and what accelerated its reflected rotor inertia (a limit stop,
+  // acting on the link directly, is not seen). Zero until a step follows the last state set.
   VectorX JointTorquesSensed() const;
   // The net contact force [τ about S; f] on the tool side (gripper and attached bodies) from
   // everything else over the last step, in W: what the wrist sensor sees of contact.

@@ -24,7 +24,8 @@ struct WorldParams {
   // URDF) the simulated arm has: 0 a featherweight arm with no motors, 1 the URDF's.
   double reflected_inertia_scale = 0;
   // The fraction of each joint's viscous damping and Coulomb friction (Link::damping, ::friction,
-  // from the URDF's <dynamics>) the simulated joints have: 0 lossless joints, 1 the URDF's.
+  // from the URDF's <dynamics>) the simulated joints have while torque-driven: 0 lossless joints,
+  // 1 the URDF's. A joint in velocity or position mode is an ideal servo, losses included.
   double joint_dynamics_scale = 0;
   double robot_friction = 0.8;      // friction coefficient of robot links (gripper pads, arm)
   double friction_scale = 1.0;      // every friction coefficient (robot's, bodies') times this

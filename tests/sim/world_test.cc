@@ -359,8 +359,9 @@ TEST(World, UrdfJointDampingAndFrictionActOnTheJoint) {
   std::stringstream text;
   text << in.rdbuf();
   std::string urdf = text.str();
-  for (size_t at; (at = urdf.find("<dynamics damping=\"0.5\"/>")) != std::string::npos;)
-    urdf.replace(at, 26, "<dynamics damping=\"0\" friction=\"1.0\"/>");
+  const std::string damped = "<dynamics damping=\"0.5\"/>";
+  for (size_t at; (at = urdf.find(damped)) != std::string::npos;)
+    urdf.replace(at, damped.size(), "<dynamics damping=\"0\" friction=\"1.0\"/>");
   const std::string path = ::testing::TempDir() + "/iiwa7_friction.urdf";
   std::ofstream(path) << urdf;
   const RobotModel mf = RobotModel::LoadUrdf(path);
