@@ -71,7 +71,8 @@ struct World::Impl {
   std::vector<std::unique_ptr<btMultiBodyGearConstraint>> gears;  // joint ↔ its rotor (mb.rotors)
   std::vector<bool> motor_active, limit_active;
   VectorX applied_torque;      // per q: what addJointTorque gave the joint this step
-  VectorX sensed_torque;       // per q: JointTorquesSensed()
+  VectorX v_before_step;       // per q: the joint velocities before the last step
+  bool stepped = false;        // a step since the state was last set
   static constexpr double kLimitActivation = 0.05;  // rad or m
   static constexpr int kRotorInnerIterations = 5;
   std::vector<int> q_bt_link;                                      // q index → Bullet link
@@ -209,7 +210,7 @@ struct World::Impl {
       mb.body->setJointVel(q_bt_link[i], v[i]);
     }
     for (const auto& [joint, rotor] : mb.rotors) mb.body->setJointVel(rotor, mb.body->getJointVel(joint));
-    sensed_torque = VectorX::Zero(robot.num_positions());  // no step since
+    stepped = false;
     btAlignedObjectArray<btQuaternion> w2l;
     btAlignedObjectArray<btVector3> origin;
     mb.body->forwardKinematics(w2l, origin);
@@ -265,7 +266,7 @@ struct World::Impl {
   void ApplyCommands() {
     UpdateActiveConstraints();
     mb.body->clearForcesAndTorques();
-    applied_torque = VectorX::Zero(robot.num_positions());
+    applied_torque.setZero(robot.num_positions());  // no allocation once sized
     const double dt = params.time_step_s;
     const auto& links = robot.links();
     // Motor-driven joints get the model's gravity torque as feedforward, as a robot's own joint
@@ -314,19 +315,20 @@ struct World::Impl {
     }
   }
 
-  // The link-side joint torques of the step from v_before: the torque added and the motor's
-  // impulse over the step, less the rotor's share A·q̈ (it turns with its joint). A limit stop acts
-  // between the link and its parent, not through the drive: the sensor does not see it.
-  void RecordSensedTorques(const VectorX& v_before) {
+  // The last step's link-side joint torques, when asked: torque added + motor impulse, less the
+  // rotor's A·q̈. A limit stop acts on the link, not through the drive: the sensor does not see it.
+  VectorX SensedTorques() const {
+    if (!stepped) return VectorX::Zero(robot.num_positions());
     const double dt = params.time_step_s;
-    const VectorX qdd = (V() - v_before) / dt;
-    sensed_torque = applied_torque;
+    const VectorX qdd = (V() - v_before_step) / dt;
+    VectorX tau = applied_torque;
     for (const Link& l : robot.links()) {
       const int qi = l.q_index;
       if (qi < 0) continue;
-      if (motor_active[qi]) sensed_torque[qi] += motors[qi]->getAppliedImpulse(0) / dt;
-      sensed_torque[qi] -= params.reflected_inertia_scale * l.armature * qdd[qi] * !mb.rotors.empty();
+      if (motor_active[qi]) tau[qi] += motors[qi]->getAppliedImpulse(0) / dt;
+      tau[qi] -= params.reflected_inertia_scale * l.armature * qdd[qi] * !mb.rotors.empty();
     }
+    return tau;
   }
 
   // Spatial velocities of the tool links' centres of mass, from our kinematics and Bullet's q̇.
@@ -486,7 +488,8 @@ void World::SetBodyPose(int body, const Isometry3& X_WO) {
 
 void World::Step() {
   Impl& s = *impl_;
-  const VectorX v_before = s.V();
+  s.v_before_step.resize(s.robot.num_positions());  // no allocation once sized
+  for (int i = 0; i < s.robot.num_positions(); ++i) s.v_before_step[i] = s.mb.body->getJointVel(s.q_bt_link[i]);
   s.ApplyCommands();
   if (!s.params.persistent_contacts) {
     btDispatcher& dispatcher = *s.world->getDispatcher();
@@ -494,13 +497,13 @@ void World::Step() {
   }
   s.world->stepSimulation(s.params.time_step_s, 0, s.params.time_step_s);
   s.time += s.params.time_step_s;
-  s.RecordSensedTorques(v_before);
+  s.stepped = true;
   s.ProcessContactsAndSensor();
   s.CheckDivergence();
 }
 
 double World::time_s() const { return impl_->time; }
-VectorX World::JointTorquesSensed() const { return impl_->sensed_torque; }
+VectorX World::JointTorquesSensed() const { return impl_->SensedTorques(); }
 VectorX World::q() const { return impl_->Q(); }
 VectorX World::v() const { return impl_->V(); }
 
