@@ -81,6 +81,9 @@ add_library(kpam2_scenario STATIC
   scenario/draws.cc
 )
 target_include_directories(kpam2_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)  # sim.engine "mujoco" is accepted only when it is built
+  target_compile_definitions(kpam2_scenario PRIVATE KPAM2_HAVE_MUJOCO=1)
+endif()
 target_link_libraries(kpam2_scenario PUBLIC kpam2_core kpam2_objects nlohmann_json::nlohmann_json)
 
 #   kpam2_results   trials.jsonl records: the failure taxonomy, writing and reading lines

@@ -55,18 +55,8 @@ const Bounds kTimeLimitS{0, 3600, true};
 const Bounds kSuccessDepthMm{0, 200, true};
 const Bounds kForceLimitN{0, 10000, true};
 const Bounds kApproachHeightMm{0, 500};
-const Bounds kTimeStepS{1e-4, 1e-2};
-const Bounds kResidual{0, 1};
-const Bounds kSlopMm{0, 1};
-const Bounds kErp{0, 1};
-const Bounds kFriction{0, 10};
-const Bounds kGravity{-100, 100};
-const Bounds kLinkSpeed{0, 1000, true};
-const Bounds kMaxPenetrationMm{0, 1000, true};
 const Bounds kDensity{1, 25000};
-const Bounds kScale{0, 10};  // a fraction of a model quantity: reflected inertia, joint losses, friction
 constexpr int kMaxTrials = 100000;
-constexpr int kMaxSolverIterations = 1000;
 constexpr int kMaxRenders = 100000;
 
 std::string Join(const std::vector<std::string>& items) {
@@ -423,41 +413,6 @@ void ReadMethods(FieldReader& r, const Json& root, const std::string& base_dir, 
   }
 }
 
-void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
-  if (!root.contains("sim")) return;
-  const Json& j = root.at("sim");
-  if (!r.Object(j, "/sim",
-                {"time_step_s", "solver_iterations", "solver_residual_threshold", "contact_slop_mm", "contact_erp",
-                 "gravity_mps2", "robot_friction", "max_link_speed_mps", "max_penetration_mm", "persistent_contacts",
-                 "reflected_inertia_scale", "joint_dynamics_scale", "friction_scale"})) {
-    return;
-  }
-  r.Number(j, "/sim", "time_step_s", Unit::kSi, kTimeStepS, &s->time_step_s);
-  r.Integer(j, "/sim", "solver_iterations", 1, kMaxSolverIterations, &s->solver_iterations);
-  r.Number(j, "/sim", "solver_residual_threshold", Unit::kSi, kResidual, &s->solver_residual_threshold);
-  r.Number(j, "/sim", "contact_slop_mm", Unit::kMm, kSlopMm, &s->contact_slop_m);
-  r.Number(j, "/sim", "contact_erp", Unit::kSi, kErp, &s->contact_erp);
-  if (j.contains("gravity_mps2")) {
-    const Json& g = j.at("gravity_mps2");
-    if (!g.is_array() || g.size() != 3) {
-      r.Error("/sim/gravity_mps2", "expected a three-element array [x, y, z] (m/s^2), got " + internal::Excerpt(g));
-    } else {
-      Vector3 v = s->gravity_W;
-      bool ok = true;
-      for (size_t i = 0; i < 3; ++i)
-        ok = r.NumberAt(g[i], Child("/sim/gravity_mps2", i), Unit::kSi, kGravity, &v[i]) && ok;
-      if (ok) s->gravity_W = v;
-    }
-  }
-  r.Number(j, "/sim", "robot_friction", Unit::kSi, kFriction, &s->robot_friction);
-  r.Number(j, "/sim", "friction_scale", Unit::kSi, kScale, &s->friction_scale);
-  r.Number(j, "/sim", "max_link_speed_mps", Unit::kSi, kLinkSpeed, &s->max_link_speed_mps);
-  r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
-  r.Bool(j, "/sim", "persistent_contacts", &s->persistent_contacts);
-  r.Number(j, "/sim", "reflected_inertia_scale", Unit::kSi, kScale, &s->reflected_inertia_scale);
-  r.Number(j, "/sim", "joint_dynamics_scale", Unit::kSi, kScale, &s->joint_dynamics_scale);
-}
-
 Json ParseFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the scenario file");
@@ -568,7 +523,7 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
   r.Number(root, "", "success_depth_mm", Unit::kMm, kSuccessDepthMm, &s.success_depth_m);
   r.Number(root, "", "force_limit_N", Unit::kSi, kForceLimitN, &s.force_limit_N);
   r.Number(root, "", "approach_height_mm", Unit::kMm, kApproachHeightMm, &s.approach_height_m);
-  ReadSim(r, root, &s.sim);
+  internal::ReadSim(r, root, &s.sim);
   internal::ReadWristSensor(r, root, &s.wrist_sensor);
   internal::ReadActuation(r, root, s.sim.time_step_s, &s.actuation);
   internal::ReadController(r, root, &s.controller);

@@ -17,8 +17,109 @@ const Bounds kControlPeriodMs{0, 100};
 const Bounds kCommandDelayMs{0, 100};
 const Bounds kDampingRatio{0, 10};
 const Bounds kNullSpaceDampingPerS{0, 1000};
+const Bounds kTimeStepS{1e-4, 1e-2};
+const Bounds kResidual{0, 1};
+const Bounds kSlopMm{0, 1};
+const Bounds kErp{0, 1};
+const Bounds kFriction{0, 10};
+const Bounds kGravity{-100, 100};
+const Bounds kLinkSpeed{0, 1000, true};
+const Bounds kMaxPenetrationMm{0, 1000, true};
+const Bounds kScale{0, 10};  // a fraction of a model quantity: reflected inertia, joint losses, friction
+constexpr int kMaxSolverIterations = 1000;
+const Bounds kSolrefTimeS{1e-4, 1};    // MuJoCo: at least two steps (checked against the step below)
+const Bounds kSolrefDampRatio{0, 10, true};
+const Bounds kSolimpD{1e-4, 0.9999};   // MuJoCo clamps solimp's d to [0.0001, 0.9999]
+const Bounds kSolimpWidthM{0, 1, true};
+const Bounds kImpratio{1e-4, 1000};
+constexpr int kMaxNoslip = 1000;
+
+// The "mujoco" block of "sim": MuJoCo's own attribute names and units (solref [timeconst s,
+// dampratio], solimp [dmin, dmax, width m], impratio, noslip_iterations).
+void ReadMujoco(FieldReader& r, const Json& sim, sim::MujocoContactParams* m) {
+  if (!sim.contains("mujoco")) return;
+  const Json& j = sim.at("mujoco");
+  const std::string ptr = "/sim/mujoco";
+  if (!r.Object(j, ptr, {"solref", "solimp", "impratio", "noslip_iterations"})) return;
+  const auto array = [&](const char* key, size_t n, std::vector<const Bounds*> bounds, std::vector<double*> out) {
+    if (!j.contains(key)) return;
+    const Json& a = j.at(key);
+    const std::string p = Child(ptr, key);
+    if (!a.is_array() || a.size() != n) {
+      r.Error(p, "expected a " + std::to_string(n) + "-element array, got " + Excerpt(a));
+      return;
+    }
+    std::vector<double> v(n);
+    bool ok = true;
+    for (size_t i = 0; i < n; ++i) ok = r.NumberAt(a[i], Child(p, i), Unit::kSi, *bounds[i], &v[i]) && ok;
+    if (ok)
+      for (size_t i = 0; i < n; ++i) *out[i] = v[i];
+  };
+  array("solref", 2, {&kSolrefTimeS, &kSolrefDampRatio}, {&m->solref_timeconst_s, &m->solref_dampratio});
+  array("solimp", 3, {&kSolimpD, &kSolimpD, &kSolimpWidthM}, {&m->solimp_dmin, &m->solimp_dmax, &m->solimp_width_m});
+  r.Number(j, ptr, "impratio", Unit::kSi, kImpratio, &m->impratio);
+  r.Integer(j, ptr, "noslip_iterations", 0, kMaxNoslip, &m->noslip_iterations);
+}
 
 }  // namespace
+
+void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
+  if (!root.contains("sim")) return;
+  const Json& j = root.at("sim");
+  if (!r.Object(j, "/sim",
+                {"time_step_s", "solver_iterations", "solver_residual_threshold", "contact_slop_mm", "contact_erp",
+                 "gravity_mps2", "robot_friction", "max_link_speed_mps", "max_penetration_mm", "persistent_contacts",
+                 "reflected_inertia_scale", "joint_dynamics_scale", "friction_scale", "engine", "mujoco"})) {
+    return;
+  }
+  r.Number(j, "/sim", "time_step_s", Unit::kSi, kTimeStepS, &s->time_step_s);
+  r.Integer(j, "/sim", "solver_iterations", 1, kMaxSolverIterations, &s->solver_iterations);
+  r.Number(j, "/sim", "solver_residual_threshold", Unit::kSi, kResidual, &s->solver_residual_threshold);
+  r.Number(j, "/sim", "contact_slop_mm", Unit::kMm, kSlopMm, &s->contact_slop_m);
+  r.Number(j, "/sim", "contact_erp", Unit::kSi, kErp, &s->contact_erp);
+  if (j.contains("gravity_mps2")) {
+    const Json& g = j.at("gravity_mps2");
+    if (!g.is_array() || g.size() != 3) {
+      r.Error("/sim/gravity_mps2", "expected a three-element array [x, y, z] (m/s^2), got " + Excerpt(g));
+    } else {
+      Vector3 v = s->gravity_W;
+      bool ok = true;
+      for (size_t i = 0; i < 3; ++i)
+        ok = r.NumberAt(g[i], Child("/sim/gravity_mps2", i), Unit::kSi, kGravity, &v[i]) && ok;
+      if (ok) s->gravity_W = v;
+    }
+  }
+  r.Number(j, "/sim", "robot_friction", Unit::kSi, kFriction, &s->robot_friction);
+  r.Number(j, "/sim", "friction_scale", Unit::kSi, kScale, &s->friction_scale);
+  r.Number(j, "/sim", "max_link_speed_mps", Unit::kSi, kLinkSpeed, &s->max_link_speed_mps);
+  r.Number(j, "/sim", "max_penetration_mm", Unit::kMm, kMaxPenetrationMm, &s->max_penetration_m);
+  r.Bool(j, "/sim", "persistent_contacts", &s->persistent_contacts);
+  r.Number(j, "/sim", "reflected_inertia_scale", Unit::kSi, kScale, &s->reflected_inertia_scale);
+  r.Number(j, "/sim", "joint_dynamics_scale", Unit::kSi, kScale, &s->joint_dynamics_scale);
+  if (j.contains("engine")) {
+    std::string engine;
+    r.String(j, "/sim", "engine", true, &engine);
+    if (engine == "bullet") {
+      s->engine = sim::Engine::kBullet;
+    } else if (engine == "mujoco") {
+#ifdef KPAM2_HAVE_MUJOCO
+      s->engine = sim::Engine::kMujoco;
+#else
+      r.Error("/sim/engine", "\"mujoco\" needs kpam2 built with MuJoCo: install libmujoco-dev (scripts/setup.sh "
+                             "does) and rebuild");
+#endif
+    } else if (!engine.empty()) {
+      r.Error("/sim/engine", "expected \"bullet\" or \"mujoco\", got " + Excerpt(j.at("engine")));
+    }
+  }
+  ReadMujoco(r, j, &s->mujoco);
+  if (s->mujoco.solref_timeconst_s < 2 * s->time_step_s * (1 - 1e-9) && j.contains("mujoco") &&
+      j.at("mujoco").contains("solref")) {
+    r.Error("/sim/mujoco/solref/0", "expected a contact time constant of at least two time steps (" +
+                                        Excerpt(Json(2 * s->time_step_s)) + " s), as MuJoCo needs; got " +
+                                        Excerpt(j.at("mujoco").at("solref").at(0)));
+  }
+}
 
 // The wrist sensor's noise: white Gaussian per axis, then (cutoff_hz > 0) a first-order low-pass
 // (sensing/ft_sensor.h); the keys absent keep the ideal sensor's zeros.

@@ -1,7 +1,8 @@
-// The scenario's blocks about the robot and the agents: `wrist_sensor` (the force/torque sensor's
-// noise, drift, filter and delay), `actuation` (the control period and the command delay) and a
-// method's external `agent` (a plug-in or a process). Each records its errors with the file and
-// JSON pointer in `r`. Internal to kpam2_scenario.
+// The scenario's blocks about the simulator, the robot and the agents: `sim` (the engine and its
+// settings), `wrist_sensor` (the force/torque sensor's noise, drift, filter and delay),
+// `actuation` (the control period and the command delay) and a method's external `agent` (a
+// plug-in or a process). Each records its errors with the file and JSON pointer in `r`. Internal
+// to kpam2_scenario.
 #pragma once
 
 #include "scenario/json_fields.h"
@@ -13,6 +14,8 @@ class TaskFormat;
 
 namespace kpam2::experiment::internal {
 
+// The "sim" block: the engine, its step and contact solve, MuJoCo's contact model.
+void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* sim);
 void ReadWristSensor(FieldReader& r, const Json& root, FtSensorParams* sensor);
 // Both periods whole multiples of `time_step_s` (the simulator's step).
 void ReadActuation(FieldReader& r, const Json& root, double time_step_s, ActuationSpec* actuation);

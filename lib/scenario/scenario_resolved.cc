@@ -162,6 +162,7 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
   j["force_limit_N"] = s.force_limit_N;
   j["approach_height_mm"] = FromSi(s.approach_height_m, Unit::kMm);
   OJson& sim = j["sim"];
+  sim["engine"] = s.sim.engine == sim::Engine::kMujoco ? "mujoco" : "bullet";
   sim["time_step_s"] = s.sim.time_step_s;
   sim["solver_iterations"] = s.sim.solver_iterations;
   sim["solver_residual_threshold"] = s.sim.solver_residual_threshold;
@@ -175,6 +176,13 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
   sim["persistent_contacts"] = s.sim.persistent_contacts;
   sim["reflected_inertia_scale"] = s.sim.reflected_inertia_scale;
   sim["joint_dynamics_scale"] = s.sim.joint_dynamics_scale;
+  if (s.sim.engine == sim::Engine::kMujoco) {
+    const sim::MujocoContactParams& m = s.sim.mujoco;
+    sim["mujoco"] = OJson{{"solref", OJson::array({m.solref_timeconst_s, m.solref_dampratio})},
+                          {"solimp", OJson::array({m.solimp_dmin, m.solimp_dmax, m.solimp_width_m})},
+                          {"impratio", m.impratio},
+                          {"noslip_iterations", m.noslip_iterations}};
+  }
   OJson& sensor = j["wrist_sensor"];
   sensor["force_noise_sigma_N"] = s.wrist_sensor.force_noise_sigma_N;
   sensor["torque_noise_sigma_Nm"] = s.wrist_sensor.torque_noise_sigma_Nm;

@@ -269,6 +269,14 @@ const BadCase kBadCases[] = {
     {"zero solver iterations", R"({"sim": {"solver_iterations": 0}})", "/sim/solver_iterations", "[1, 1000]"},
     {"persistent contacts not a bool", R"({"sim": {"persistent_contacts": 1}})", "/sim/persistent_contacts", "true or false"},
     {"gravity with two elements", R"({"sim": {"gravity_mps2": [0, 0]}})", "/sim/gravity_mps2", "three-element"},
+    {"unknown engine", R"({"sim": {"engine": "ode"}})", "/sim/engine", "\"bullet\" or \"mujoco\""},
+    {"MuJoCo solref with one element", R"({"sim": {"mujoco": {"solref": [0.002]}}})", "/sim/mujoco/solref",
+     "2-element array"},
+    {"MuJoCo solimp d above 1", R"({"sim": {"mujoco": {"solimp": [0.99, 1.5, 0.001]}}})", "/sim/mujoco/solimp/1",
+     "[0.0001, 0.9999]"},
+    {"MuJoCo time constant under two steps", R"({"sim": {"mujoco": {"solref": [0.001, 1]}}})",
+     "/sim/mujoco/solref/0", "at least two time steps"},
+    {"unknown MuJoCo key", R"({"sim": {"mujoco": {"cone": "pyramidal"}}})", "/sim/mujoco/cone", "solref"},
     {"negative wrist sensor noise", R"({"wrist_sensor": {"force_noise_sigma_N": -0.1}})",
      "/wrist_sensor/force_noise_sigma_N", "[0, 100]"},
     {"unknown wrist sensor key", R"({"wrist_sensor": {"cutoff": 30}})", "/wrist_sensor/cutoff", "cutoff_hz"},
@@ -469,6 +477,14 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.sim.reflected_inertia_scale, b.sim.reflected_inertia_scale);
   EXPECT_EQ(a.sim.joint_dynamics_scale, b.sim.joint_dynamics_scale);
   EXPECT_EQ(a.sim.friction_scale, b.sim.friction_scale);
+  EXPECT_EQ(a.sim.engine, b.sim.engine);
+  EXPECT_EQ(a.sim.mujoco.solref_timeconst_s, b.sim.mujoco.solref_timeconst_s);
+  EXPECT_EQ(a.sim.mujoco.solref_dampratio, b.sim.mujoco.solref_dampratio);
+  EXPECT_EQ(a.sim.mujoco.solimp_dmin, b.sim.mujoco.solimp_dmin);
+  EXPECT_EQ(a.sim.mujoco.solimp_dmax, b.sim.mujoco.solimp_dmax);
+  EXPECT_EQ(a.sim.mujoco.solimp_width_m, b.sim.mujoco.solimp_width_m);
+  EXPECT_EQ(a.sim.mujoco.impratio, b.sim.mujoco.impratio);
+  EXPECT_EQ(a.sim.mujoco.noslip_iterations, b.sim.mujoco.noslip_iterations);
   EXPECT_EQ(a.controller.damping_ratio, b.controller.damping_ratio);
   EXPECT_EQ(a.controller.null_space_damping_per_s, b.controller.null_space_damping_per_s);
   EXPECT_EQ(a.controller.joint_damping_about_reference, b.controller.joint_damping_about_reference);
@@ -528,6 +544,30 @@ TEST_F(ScenarioTest, ResolvedJsonRoundTripsExactly) {
   jb_body.erase("kpam2");
   EXPECT_EQ(ja_body, jb_body);
   EXPECT_EQ(ja["kpam2"]["version"], jb["kpam2"]["version"]);
+}
+
+// sim.engine picks the engine (Bullet when absent, and every resolved file says which); the MuJoCo
+// contact model is read in MuJoCo's own units and written back only for a MuJoCo scenario.
+TEST_F(ScenarioTest, TheEngineAndMujocosContactModelAreReadAndResolved) {
+  const Scenario bullet = LoadPatched(R"({})");
+  EXPECT_EQ(bullet.sim.engine, sim::Engine::kBullet);
+  const json jb = json::parse(ResolvedScenarioJson(bullet));
+  EXPECT_EQ(jb["sim"]["engine"], "bullet");
+  EXPECT_FALSE(jb["sim"].contains("mujoco"));
+#ifdef KPAM2_HAVE_MUJOCO
+  json j = Minimal();
+  j.merge_patch(json::parse(R"({"sim": {"engine": "mujoco", "mujoco": {"solref": [0.003, 0.9],
+      "solimp": [0.95, 0.97, 0.002], "impratio": 7, "noslip_iterations": 3}}})"));
+  const Scenario a = LoadScenario(WriteScenario(j), objects());
+  EXPECT_EQ(a.sim.engine, sim::Engine::kMujoco);
+  EXPECT_EQ(a.sim.mujoco.solref_timeconst_s, 0.003);
+  EXPECT_EQ(a.sim.mujoco.solimp_width_m, 0.002);
+  EXPECT_EQ(a.sim.mujoco.noslip_iterations, 3);
+  const std::string resolved = ResolvedScenarioJson(a);
+  EXPECT_EQ(json::parse(resolved)["sim"]["mujoco"]["solimp"], json::parse("[0.95, 0.97, 0.002]"));
+  const Scenario b = LoadScenario(Write("results/run/scenario.json", resolved), objects());
+  ExpectSameScenario(a, b);
+#endif
 }
 
 // A built-in method's "params" override its agent's defaults (the task's); the resolved file lists
