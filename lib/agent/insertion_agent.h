@@ -5,7 +5,14 @@
 // re-expressed at K (Sec. II-C). Output: a keypoint impedance command in N — a reference pose,
 // reference velocity, feed-forward wrench and per-axis gains — mapped to joint torques by eq. (2).
 //
-// Strategy: (work in progress)
+// Strategy, from what the wrench at K says (the paper's tilt-and-slide insertion): tare the
+// wrench (upright, then tilted, which identifies the held object's centre of mass); tilt by
+// tilt_rad so that the rim leads and back off behind the perceived hole centre; descend until the
+// contact force rises; slide towards the lead side under a light down force until the rim drops
+// into the opening and stops against the far wall (the seat); lift and re-seat there, and if the
+// rim did not drop, probe around the seat (shifted across, turned about the hole axis); then
+// straighten about the leading contact, the orientation yielding to the contact torque
+// (admittance), and push in with a regulated force, laterally anchored, wiggling while it stalls.
 #pragma once
 
 #include <deque>
