@@ -55,9 +55,58 @@ TEST(Compare, CountsThePairedOutcomesPerMethod) {
   EXPECT_EQ(c.unpaired_a, 1);
   EXPECT_EQ(c.unpaired_b, 1);
   const std::string md = FormatComparisonMarkdown(c, "a", "b");
-  EXPECT_NE(md.find("| Printed peg-hole | Our method (closed loop) | 5 | 1 | 2 | 1 | 1 | 2/5 (40%) | 3/5 (60%) | 1 |"),
+  EXPECT_NE(md.find("| Printed peg-hole | Our method (closed loop) | 5 | 1 | 2 | 1 | 1 | 2/5 (40%) | 3/5 (60%) | "),
             std::string::npos)
       << md;
+  // The discordant pairs, each with both outcomes, and the tally by reason.
+  ASSERT_EQ(cell.discordant.size(), 3u);
+  EXPECT_EQ(cell.discordant[0].trial, 1);
+  EXPECT_TRUE(cell.discordant[0].a_succeeded());
+  EXPECT_EQ(cell.discordant[2].trial, 3);
+  EXPECT_EQ(cell.discordant[2].failure_a, Failure::kJam);
+  EXPECT_EQ(cell.discordant[2].failure_b, Failure::kNone);
+  EXPECT_NE(md.find("| closed_loop/1 | peg_b | success | " + FailureDisplayName(Failure::kJam) + " |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Failed only in A: 1 " + FailureDisplayName(Failure::kJam) + ". Failed only in B: 2 " +
+                    FailureDisplayName(Failure::kJam) + "."),
+            std::string::npos)
+      << md;
+}
+
+PairedCell Cell(int both_succeed, int only_a, int only_b, int both_fail) {
+  PairedCell c;
+  c.both_succeed = both_succeed;
+  c.only_a = only_a;
+  c.only_b = only_b;
+  c.both_fail = both_fail;
+  return c;
+}
+
+// The paired difference's interval (B's failure rate minus A's): it holds the estimate, stays in
+// [-1, 1], turns over when A and B swap, and is narrower for pairs that agree (positively
+// correlated outcomes, the same draws) than the same rates would give independent samples.
+TEST(Compare, PairedDifferenceIntervalHoldsTheEstimateAndNarrowsWithAgreement) {
+  for (const PairedCell& c : {Cell(12, 11, 1, 6), Cell(0, 0, 5, 15), Cell(20, 0, 0, 0), Cell(3, 9, 0, 8)}) {
+    const RateInterval d = CalcPairedDifferenceInterval(c);
+    const double estimate = double(c.failures_b() - c.failures_a()) / c.pairs();
+    EXPECT_LE(d.lo, estimate);
+    EXPECT_GE(d.hi, estimate);
+    EXPECT_GE(d.lo, -1.0);
+    EXPECT_LE(d.hi, 1.0);
+    const RateInterval swapped = CalcPairedDifferenceInterval(Cell(c.both_succeed, c.only_b, c.only_a, c.both_fail));
+    EXPECT_NEAR(swapped.lo, -d.hi, 1e-12);
+    EXPECT_NEAR(swapped.hi, -d.lo, 1e-12);
+  }
+  // 18 of 45 fail in both runs, the same trials: no difference, and a tight interval about 0;
+  // the same rates without the agreement (7 fail in both, 11 in each alone) give a wider one.
+  const RateInterval agree = CalcPairedDifferenceInterval(Cell(27, 0, 0, 18));
+  const RateInterval apart = CalcPairedDifferenceInterval(Cell(16, 11, 11, 7));
+  EXPECT_LT(agree.lo, 0);
+  EXPECT_GT(agree.hi, 0);
+  EXPECT_LT(agree.hi - agree.lo, apart.hi - apart.lo);
+  // Eleven trials fail only in B, one only in A, of 30 (McNemar p 0.0063): the interval
+  // excludes 0.
+  EXPECT_GT(CalcPairedDifferenceInterval(Cell(12, 11, 1, 6)).lo, 0);
 }
 
 // Another seed for a pair: not the same draws, refused with the file and the trial.
