@@ -2,7 +2,8 @@
 // (Table I and II form, reasons, paired tests, per instance, keypoint errors), the gallery and the
 // plots when DIR has them, and keyframes of successful and failed trials; for a sweep directory
 // (kpam2 sweep: DIR/sweep.md) the sweep's table over its points and its plots instead; for a
-// directory holding sweeps (results/studies), each sweep's table and plots after the runs'. Images are
+// directory holding sweeps (results/studies, results/engines), its SUMMARY.md, then each sweep's
+// table, its compare.md and its plots after the runs'. Images are
 // referenced beside it (paths relative to DIR). A script counts the images that loaded into
 // <body data-images-loaded>, so a headless browser can check the page.
 #include <algorithm>
@@ -83,6 +84,10 @@ std::string MarkdownToHtml(const std::string& md) {
     flush();
     if (line.rfind("## ", 0) == 0) {
       html += "<h2>" + Escape(line.substr(3)) + "</h2>\n";
+    } else if (line.rfind("### ", 0) == 0) {
+      html += "<h3>" + Escape(line.substr(4)) + "</h3>\n";
+    } else if (line.rfind("# ", 0) == 0) {
+      html += "<h2>" + Escape(line.substr(2)) + "</h2>\n";
     } else if (!line.empty()) {
       html += "<p>" + Escape(line) + "</p>\n";
     }
@@ -191,11 +196,17 @@ int RunReport(const std::string& dir) {
     html += "</div>\n";
   }
 
-  // The sweeps of a studies directory: each one's table and plots.
+  // A directory of sweeps with its own summary (results/studies, results/engines): the summary
+  // first, then each sweep's table, its comparison with another run (compare.md: scripts/engines.sh)
+  // and its plots.
+  if (!sweep && !sweeps.empty() && fs::exists(root / "SUMMARY.md")) {
+    html += "<section id=\"summary\">\n" + MarkdownToHtml(ReadText(root / "SUMMARY.md")) + "</section>\n";
+  }
   for (const fs::path& s : sweeps) {
     const std::string rel = fs::relative(fs::absolute(s), root).string();
     html += "<section class=\"sweep\" id=\"sweep-" + Escape(rel) + "\">\n<h2>Sweep <code>" + Escape(rel) + "</code></h2>\n";
     html += MarkdownToHtml(ReadText(s / "sweep.md"));
+    if (fs::exists(s / "compare.md")) html += MarkdownToHtml(ReadText(s / "compare.md"));
     std::vector<std::string> plots;
     for (const auto& e : fs::directory_iterator(s / "plots", ec)) {
       if (e.path().extension() == ".png") plots.push_back(fs::relative(e.path(), root).string());

@@ -10,6 +10,7 @@
 #   table_mujoco.md (.csv, .tex)     MuJoCo's Tables I and II
 #   COMPARE.md                       the four comparisons in one file
 #   RUN.md                           command, revision, wall time per engine run
+#   report.html                      SUMMARY.md, then each task's sweep table and comparison
 # Usage: scripts/engines.sh [OUT_DIR]   (KPAM2_BULLET_RESULTS: Bullet's runs, default results/paper)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,6 +40,7 @@ build/kpam2 table "${dirs[@]}" --out "$out/mujoco_tables" >/dev/null
 for f in table.md table.csv table.tex; do cp "$out/mujoco_tables/$f" "$out/${f/table/table_mujoco}"; done
 rm -rf "$out/mujoco_tables"
 mv "$out/COMPARE.md.tmp" "$out/COMPARE.md"
+build/kpam2 report "$out" >/dev/null
 wall=$(( $(date +%s) - start ))
 {
   echo "# Table I on a second engine (MuJoCo) against Bullet's"

@@ -21,18 +21,18 @@ check 0 "run B (the same draws, with detection noise)" "$kpam2" run "$tmp/b.json
 check 0 "run S (another seed)" "$kpam2" run "$tmp/s.json" --out "$tmp/s" --quiet --render none
 
 check 0 "compare A with itself" "$kpam2" compare "$tmp/a" "$tmp/a"
-expect_in "| Printed peg-hole | Our method (closed loop) | 3 | 0 | 0 | 0 | 3 | 3/3 (100%) | 3/3 (100%) | 1 | no significant difference |" "closed loop against itself"
-expect_in "| Printed peg-hole | Open-loop baseline | 3 | 3 | 0 | 0 | 0 | 0/3 (0%) | 0/3 (0%) | 1 | no significant difference |" "open loop against itself"
+expect_in "| Printed peg-hole | Our method (closed loop) | 3 | 0 | 0 | 0 | 3 | 3/3 (100%) | 3/3 (100%) | 44–100 % | 44–100 % | +0 [-56, +56] | 1 | no significant difference |" "closed loop against itself"
+expect_in "| Printed peg-hole | Open-loop baseline | 3 | 3 | 0 | 0 | 0 | 0/3 (0%) | 0/3 (0%) | 0–56 % | 0–56 % | +0 [-56, +56] | 1 | no significant difference |" "open loop against itself"
 expect_in "3 pairs, 0 discordant" "no discordant pair against itself"
 case "$out" in *"p = 1 ("*) ok "p = 1 against itself" ;; *) bad "compare A A: no 'p = 1': $out" ;; esac
 
 check 0 "compare A with B, --out" "$kpam2" compare "$tmp/a" "$tmp/b" --out "$tmp/cmp/ab.md"
-expect_in "| Printed peg-hole | Our method (closed loop) | 3 | 0 | 0 | 0 | 3 | 3/3 (100%) | 3/3 (100%) | 1 |" "closed loop: both fail"
-expect_in "| Printed peg-hole | Open-loop baseline | 3 | 0 | 3 | 0 | 0 | 0/3 (0%) | 3/3 (100%) | 0.25 |" "open loop: only A succeeds, exact p"
+expect_in "| Printed peg-hole | Our method (closed loop) | 3 | 0 | 0 | 0 | 3 | 3/3 (100%) | 3/3 (100%) | 44–100 % | 44–100 % | +0 [-56, +56] | 1 |" "closed loop: both fail"
+expect_in "| Printed peg-hole | Open-loop baseline | 3 | 0 | 3 | 0 | 0 | 0/3 (0%) | 3/3 (100%) | 0–56 % | 44–100 % | +100 [+21, +100] | 0.25 |" "open loop: only A succeeds, exact p"
 expect_in "| A succeeds | 0 | 3 |" "the open loop's 2×2 table"
 [ -s "$tmp/cmp/ab.md" ] && grep -qF "| Open-loop baseline | 3 | 0 | 3 | 0 | 0 |" "$tmp/cmp/ab.md" && ok "--out wrote the comparison" || bad "--out did not write the comparison"
 check 0 "compare B with A (the other way round)" "$kpam2" compare "$tmp/b" "$tmp/a"
-expect_in "| Open-loop baseline | 3 | 0 | 0 | 3 | 0 | 3/3 (100%) | 0/3 (0%) | 0.25 |" "swapped runs swap the discordant counts"
+expect_in "| Open-loop baseline | 3 | 0 | 0 | 3 | 0 | 3/3 (100%) | 0/3 (0%) | 44–100 % | 0–56 % | -100 [-100, -21] | 0.25 |" "swapped runs swap the discordant counts"
 
 check 2 "compare runs of different seeds is refused" "$kpam2" compare "$tmp/a" "$tmp/s"
 expect_in "not the same draws" "refusal says why"

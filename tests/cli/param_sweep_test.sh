@@ -152,9 +152,14 @@ grep -q "open loop fails [0-9]/1 → [0-9]/1" <<<"$out" && ok "the summary's sen
 # A directory of studies: each sweep's section and plots in one report, loaded by Chromium.
 mkdir -p "$tmp/studies"
 cp -r "$tmp/grid" "$tmp/zip" "$tmp/studies/"
+printf '# What the studies show\n\nThe grid changes nothing.\n' > "$tmp/studies/SUMMARY.md"
+printf '## Paired comparison of two runs\n\n| Task | p |\n|---|---|\n| Printed peg-hole | 0.25 |\n' > "$tmp/studies/zip/compare.md"
 check 0 "kpam2 report on a directory of sweeps" "$kpam2" report "$tmp/studies"
 html="$tmp/studies/report.html"
 [ "$(grep -c 'class="sweep"' "$html")" -eq 2 ] && ok "two sweep sections" || bad "sweep sections: $(grep -c 'class="sweep"' "$html")"
+grep -q 'id="summary"' "$html" && grep -q "The grid changes nothing." "$html" && ok "the directory's SUMMARY.md comes first" ||
+  bad "no summary section"
+grep -q "<td>0.25</td>" "$html" && ok "a sweep's compare.md is in its section" || bad "no compare.md table in the report"
 images=$(grep -o '<img ' "$html" | wc -l)
 [ "$images" -eq 4 ] && ok "4 plots (3 of the grid, 1 of the zip)" || bad "studies report images: $images"
 if command -v chromium >/dev/null; then

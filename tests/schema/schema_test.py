@@ -131,6 +131,9 @@ BAD = [
     ("duplicate_json_key", '{"name": "s", "seed": "bad", "seed": 3, "instances": [{"catalog": "peg_square_20"}], '
                            '"methods": [{"name": "closed_loop", "trials": 1}]}'),
     ("unknown_top_key", {"colour": "blue"}),
+    ("unknown_engine", {"sim": {"engine": "ode"}}),
+    ("mujoco_solimp_above_one", {"sim": {"mujoco": {"solimp": [0.99, 1.5, 0.001]}}}),
+    ("mujoco_unknown_key", {"sim": {"mujoco": {"cone": "pyramidal"}}}),
     ("unknown_instance_key", inst(catalog="peg_square_20", color=1)),
     ("unknown_params_key", params(colour=1)),
     ("unknown_grasp_key", {"grasp": {"x_mm": 1}}),
@@ -306,6 +309,8 @@ BAD = [
 # Accepted by both.
 GOOD = [
     ("minimal", {}),
+    ("mujoco_engine", {"sim": {"engine": "mujoco", "mujoco": {"solref": [0.003, 0.9], "solimp": [0.95, 0.97, 0.002],
+                                                          "impratio": 7, "noslip_iterations": 3}}}),
     ("every_key", {
         "description": "", "task": "peg_hole", "seed": 18446744073709551615,
         "instances": [
@@ -378,6 +383,7 @@ PARSER_ONLY = [
     ("keypoints_without_peg_end", inst(mesh=MESH, keypoints=os.path.join(BAD_INPUTS, "handle_only.keypoints.json"))),
     ("trials_written_as_float", {"methods": [{"name": "closed_loop", "trials": 1.0}]}),
     ("seed_written_as_float", {"seed": 3.0}),
+    ("mujoco_time_constant_under_two_steps", {"sim": {"mujoco": {"solref": [0.001, 1]}}}),
     ("seed_negative_zero", '{"name": "s", "seed": -0, "instances": [{"catalog": "peg_square_20"}], '
                            '"methods": [{"name": "closed_loop", "trials": 1}]}'),
     ("sides_written_as_float", params(section="polygon", sides=6.0)),

@@ -93,9 +93,12 @@ TEST_P(ControlInEngines, KeypointWrenchAgainstARigidSurfaceGivesThatContactForce
   EXPECT_LT(Angular(F_K_K_mean).norm(), 0.05);
 }
 
-TEST(ControlInSim, DraggingAPressedPegReadsCoulombFrictionOnTheSensor) {
+// The wrist sensor (Bullet: derived from the tool side's contact impulses; MuJoCo: its own
+// force sensor at S) against the contact a dragged peg must feel: the table's push back and
+// kinetic friction μN against the drag.
+TEST_P(ControlInEngines, DraggingAPressedPegReadsCoulombFrictionOnTheSensor) {
   const RobotModel m = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
-  World world(m, Isometry3::Identity(), WorldParams{});
+  World world(m, Isometry3::Identity(), testing::ParamsFor(GetParam()));
   world.AddBody(testing::Table());  // friction 0.5
   const double L = 0.10;
   const VectorX q0 = testing::ToolDownConfiguration(m, Vector3(0.6, 0.0, L + 0.001));
