@@ -34,6 +34,24 @@ const Bounds kSolimpWidthM{0, 1, true};
 const Bounds kImpratio{1e-4, 1000};
 constexpr int kMaxNoslip = 1000;
 
+// A fixed-length array of numbers at obj[key] (SI units), element i within *bounds[i]; written to
+// *out[i] only when every element is good. `what` completes "expected a …" in the error.
+void ReadNumberArray(FieldReader& r, const Json& obj, const std::string& ptr, const char* key, const std::string& what,
+                     const std::vector<const Bounds*>& bounds, const std::vector<double*>& out) {
+  if (!obj.contains(key)) return;
+  const Json& a = obj.at(key);
+  const std::string p = Child(ptr, key);
+  if (!a.is_array() || a.size() != bounds.size()) {
+    r.Error(p, "expected a " + what + ", got " + Excerpt(a));
+    return;
+  }
+  std::vector<double> v(bounds.size());
+  bool ok = true;
+  for (size_t i = 0; i < v.size(); ++i) ok = r.NumberAt(a[i], Child(p, i), Unit::kSi, *bounds[i], &v[i]) && ok;
+  if (ok)
+    for (size_t i = 0; i < v.size(); ++i) *out[i] = v[i];
+}
+
 // The "mujoco" block of "sim": MuJoCo's own attribute names and units (solref [timeconst s,
 // dampratio], solimp [dmin, dmax, width m], impratio, noslip_iterations).
 void ReadMujoco(FieldReader& r, const Json& sim, sim::MujocoContactParams* m) {
@@ -41,22 +59,10 @@ void ReadMujoco(FieldReader& r, const Json& sim, sim::MujocoContactParams* m) {
   const Json& j = sim.at("mujoco");
   const std::string ptr = "/sim/mujoco";
   if (!r.Object(j, ptr, {"solref", "solimp", "impratio", "noslip_iterations"})) return;
-  const auto array = [&](const char* key, size_t n, std::vector<const Bounds*> bounds, std::vector<double*> out) {
-    if (!j.contains(key)) return;
-    const Json& a = j.at(key);
-    const std::string p = Child(ptr, key);
-    if (!a.is_array() || a.size() != n) {
-      r.Error(p, "expected a " + std::to_string(n) + "-element array, got " + Excerpt(a));
-      return;
-    }
-    std::vector<double> v(n);
-    bool ok = true;
-    for (size_t i = 0; i < n; ++i) ok = r.NumberAt(a[i], Child(p, i), Unit::kSi, *bounds[i], &v[i]) && ok;
-    if (ok)
-      for (size_t i = 0; i < n; ++i) *out[i] = v[i];
-  };
-  array("solref", 2, {&kSolrefTimeS, &kSolrefDampRatio}, {&m->solref_timeconst_s, &m->solref_dampratio});
-  array("solimp", 3, {&kSolimpD, &kSolimpD, &kSolimpWidthM}, {&m->solimp_dmin, &m->solimp_dmax, &m->solimp_width_m});
+  ReadNumberArray(r, j, ptr, "solref", "2-element array [time constant s, damping ratio]",
+                  {&kSolrefTimeS, &kSolrefDampRatio}, {&m->solref_timeconst_s, &m->solref_dampratio});
+  ReadNumberArray(r, j, ptr, "solimp", "3-element array [dmin, dmax, width m]", {&kSolimpD, &kSolimpD, &kSolimpWidthM},
+                  {&m->solimp_dmin, &m->solimp_dmax, &m->solimp_width_m});
   r.Number(j, ptr, "impratio", Unit::kSi, kImpratio, &m->impratio);
   r.Integer(j, ptr, "noslip_iterations", 0, kMaxNoslip, &m->noslip_iterations);
 }
@@ -77,18 +83,8 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
   r.Number(j, "/sim", "solver_residual_threshold", Unit::kSi, kResidual, &s->solver_residual_threshold);
   r.Number(j, "/sim", "contact_slop_mm", Unit::kMm, kSlopMm, &s->contact_slop_m);
   r.Number(j, "/sim", "contact_erp", Unit::kSi, kErp, &s->contact_erp);
-  if (j.contains("gravity_mps2")) {
-    const Json& g = j.at("gravity_mps2");
-    if (!g.is_array() || g.size() != 3) {
-      r.Error("/sim/gravity_mps2", "expected a three-element array [x, y, z] (m/s^2), got " + Excerpt(g));
-    } else {
-      Vector3 v = s->gravity_W;
-      bool ok = true;
-      for (size_t i = 0; i < 3; ++i)
-        ok = r.NumberAt(g[i], Child("/sim/gravity_mps2", i), Unit::kSi, kGravity, &v[i]) && ok;
-      if (ok) s->gravity_W = v;
-    }
-  }
+  ReadNumberArray(r, j, "/sim", "gravity_mps2", "three-element array [x, y, z] (m/s^2)", {&kGravity, &kGravity, &kGravity},
+                  {&s->gravity_W.x(), &s->gravity_W.y(), &s->gravity_W.z()});
   r.Number(j, "/sim", "robot_friction", Unit::kSi, kFriction, &s->robot_friction);
   r.Number(j, "/sim", "friction_scale", Unit::kSi, kScale, &s->friction_scale);
   r.Number(j, "/sim", "max_link_speed_mps", Unit::kSi, kLinkSpeed, &s->max_link_speed_mps);
@@ -105,8 +101,8 @@ void ReadSim(FieldReader& r, const Json& root, sim::WorldParams* s) {
 #ifdef KPAM2_HAVE_MUJOCO
       s->engine = sim::Engine::kMujoco;
 #else
-      r.Error("/sim/engine", "\"mujoco\" needs kpam2 built with MuJoCo: install libmujoco-dev (scripts/setup.sh "
-                             "does) and rebuild");
+      r.Error("/sim/engine", "expected \"bullet\": this kpam2 was built without MuJoCo (install libmujoco-dev, "
+                             "as scripts/setup.sh does, and rebuild)");
 #endif
     } else if (!engine.empty()) {
       r.Error("/sim/engine", "expected \"bullet\" or \"mujoco\", got " + Excerpt(j.at("engine")));
