@@ -1,5 +1,6 @@
 #include "objects/peg_hole.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -86,6 +87,9 @@ HandleModel MakeHandle(const PegParams& p, const Polygon2& section, const Eigen:
     h.collision.push_back(BoxGeometry(b, center.z() - 0.5 * size.z(), center.z() + 0.5 * size.z(), rgba));
     h.solids.push_back(SolidOf(h.collision.back()));
   };
+  // Box and cylinder handles: at the centre, or behind it far enough for the fingertips to end
+  // kFingertipsShortOfPegM short of the peg's back face (z = −L), but on the handle.
+  const double grasp_z = std::max(-L - s.z(), std::min(-L - 0.5 * s.z(), -L - kFingertipsBeyondGraspM - kFingertipsShortOfPegM));
   switch (p.handle) {
     case HandleShape::kNone: {
       const SectionGrasp g = GraspAcrossSection(section, -L + kNoHandleGraspInsetM);
@@ -95,7 +99,7 @@ HandleModel MakeHandle(const PegParams& p, const Polygon2& section, const Eigen:
     }
     case HandleShape::kBox:
       add_box(Vector3(off, 0, -L - 0.5 * s.z()), s);
-      h.X_OG.translation() = Vector3(off, 0, -L - 0.5 * s.z());
+      h.X_OG.translation() = Vector3(off, 0, grasp_z);
       if (s.y() < s.x()) h.X_OG.linear() = ClosingAlongY();
       h.grasp_width_m = std::min(s.x(), s.y());
       return h;
@@ -105,7 +109,7 @@ HandleModel MakeHandle(const PegParams& p, const Polygon2& section, const Eigen:
       for (const SectionBox& b : Decompose(c)) h.collision.push_back(BoxGeometry(b, -L - s.z(), -L, rgba));
       const Polygon2 ring = ToPolygon(c);
       h.solids.push_back(LoftSolid({ring, ring}, {-L - s.z(), -L}));
-      h.X_OG.translation() = Vector3(off, 0, -L - 0.5 * s.z());
+      h.X_OG.translation() = Vector3(off, 0, grasp_z);
       h.grasp_width_m = s.x();  // across the flats at ±x
       return h;
     }

@@ -63,15 +63,26 @@ constexpr double kMaxHandleSizeM = 0.080;                         // each handle
 constexpr double kMinHandleOverlapM = 0.002;  // the handle's footprint overlaps the peg's back face by this along x
 constexpr double kRoundDesignClearanceM = 0.0002;  // round sections: circumradius − apothem < this / 4
 constexpr double kNoHandleGraspInsetM = 0.010;     // handle kNone: the grasp centre, in from the back face
+// Box and cylinder handles: this arm's fingertips reach kFingertipsBeyondGraspM beyond G along G's
+// z (planning::GraspPlannerParams::finger_beyond_tool_m), and G is placed on the handle so that
+// they end at least kFingertipsShortOfPegM short of the peg's back face: a handle shorter than
+// 2 × (15 + 8) mm is grasped behind its centre. At the centre of a 30 mm handle the tips sat on
+// the peg's back face, and where the peg is wider than the handle (hex_16) a grasp perturbed
+// towards the peg held it by the tips' edges on that step, a pivot the peg swung about in free
+// motion (3–5° before any contact on the tuning draws). 8 mm: the grasp's along range (±5 mm)
+// and 3 mm to spare.
+constexpr double kFingertipsBeyondGraspM = 0.015;
+constexpr double kFingertipsShortOfPegM = 0.008;
 // peg_end's z may deviate from O's z by this angle (rad): MakeHoleFor builds the opening from the
 // section in peg_end's frame, and LoadUserPeg rejects a keypoint file beyond it.
 constexpr double kPegAxisToleranceRad = 1e-6;
 
 // Handle shapes, in O (L = length_m, (hx, hy, hz) = handle_size_m, off = handle_offset_m); all
 // behind the peg, z ∈ [−L − hz, −L], centred on the line x = off, y = 0:
-//   kBox       a box hx × hy × hz; grasped at its centre across its thinner side (x or y).
+//   kBox       a box hx × hy × hz; grasped at its centre across its thinner side (x or y), or
+//              behind it where the fingertips would come within kFingertipsShortOfPegM of the peg.
 //   kCylinder  a cylinder of diameter hx (hy must equal hx) and length hz, as a 16-facet prism
-//              with flats at ±x; grasped at its centre across x (grasp width hx).
+//              with flats at ±x; grasped across x (grasp width hx) where kBox's would be.
 //   kTee       a stem hy × hy × (hz − hy) and at its back end a crossbar hx × hy × hy along x
 //              (needs hx > hy and hz > hy); grasped at the crossbar's centre across y (width hy).
 //   kNone      no handle; grasped kNoHandleGraspInsetM in from the back face, across the

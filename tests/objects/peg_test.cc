@@ -154,7 +154,9 @@ TEST(Peg, GraspFramesPerHandleShape) {
   {
     const ObjectInstance peg = MakePeg(p, dir);  // box 30 × 20: closes along O's y
     EXPECT_NEAR(peg.grasp_width_m, 0.020, 1e-15);
-    EXPECT_LT((peg.X_OG_nominal.translation() - Vector3(0.005, 0, -0.080 - 0.020)).norm(), 1e-15);
+    // Its centre would put the fingertips (15 mm beyond G) 5 mm short of the peg: G is 3 mm behind
+    // it, 8 mm short.
+    EXPECT_LT((peg.X_OG_nominal.translation() - Vector3(0.005, 0, -0.080 - 0.023)).norm(), 1e-15);
     EXPECT_LT((peg.X_OG_nominal.linear().col(2) - Vector3::UnitZ()).norm(), 1e-15);
     EXPECT_LT((peg.X_OG_nominal.linear().col(0) - Vector3::UnitY()).norm(), 1e-15);
   }
@@ -165,6 +167,7 @@ TEST(Peg, GraspFramesPerHandleShape) {
     const ObjectInstance peg = MakePeg(p, dir);
     EXPECT_NEAR(peg.grasp_width_m, 0.016, 1e-15);
     EXPECT_TRUE(peg.X_OG_nominal.linear().isApprox(Matrix3::Identity()));
+    EXPECT_NEAR(peg.X_OG_nominal.translation().z(), -0.080 - 0.023, 1e-15);  // as the box's
     // The 16-facet handle as 8 bars, its flats at x = off ± 8 mm.
     EXPECT_EQ(peg.collision.size(), 1u + 8u);
     double x_max = -1;

@@ -109,6 +109,51 @@ TEST(PegHoleTask, HeldByTheFingersAPitchedGraspIsSqueezedFlatAndThePegGoesIn) {
   EXPECT_LT(a.grasp_slip_rad, 0.5 * M_PI / 180);
 }
 
+// A peg wider than its handle (the catalog's hex_16: 16 mm across the flats, a 24 × 14 × 30 mm box
+// handle), held by the fingers with the grasp at the end of its along range (5 mm towards the
+// peg). Grasped at the handle's centre the fingertips, 15 mm beyond G, reached 5 mm past the
+// handle onto the wider peg and held it by their edges on that step: a pivot the peg swung about
+// in free motion. The nominal grasp now keeps them 8 mm short of the peg (3 mm at the range's
+// end): the peg stays put in the hand until it meets the hole, and goes in.
+TEST(PegHoleTask, AShortHandleIsGraspedBehindItsCentreSoTheFingertipsStayOffTheWiderPeg) {
+  const std::string dir = TestDir("kpam2_peg_hole_task_test");
+  objects::PegParams p;
+  p.name = "hex_16";
+  p.section = objects::Section::kPolygon;
+  p.sides = 6;
+  p.width_m = 0.016;
+  p.length_m = 0.070;
+  p.handle = objects::HandleShape::kBox;
+  p.handle_size_m = Vector3(0.024, 0.014, 0.030);
+  const objects::ObjectInstance peg = objects::MakePeg(p, dir);
+  const objects::ObjectInstance hole = objects::MakeHoleFor(peg, objects::HoleParams{}, dir);
+  // The fingertips end 8 mm short of the peg's back face (z = −L in O).
+  EXPECT_NEAR(peg.X_OG_nominal.translation().z() + objects::kFingertipsBeyondGraspM, -p.length_m - 0.008, 1e-12);
+  const Fixture f;
+  const auto run = [&](const Isometry3& X_OG) {
+    PegHoleTrialSetup s = f.Setup(0.55, 0.05, 0.3, Isometry3::Identity());
+    s.peg = &peg;
+    s.hole = &hole;
+    s.X_GO = X_OG.inverse();
+    s.X_GK_est = s.X_GO * peg.keypoints.at("peg_end");
+    s.held_by_fingers = true;
+    s.grip_force_N = 40;
+    s.finger_opening_m = 0.5 * peg.grasp_width_m + 0.0005;
+    InsertionAgent closed;
+    return RunPegHoleTrial(f.robot, s, closed);
+  };
+  Isometry3 along = Isometry3::Identity();
+  along.translation() = Vector3(0, 0, 0.005);  // G moved 5 mm along its z, towards the peg
+  const PegHoleOutcome held = run(peg.X_OG_nominal * along);
+  EXPECT_TRUE(held.success) << ToString(held.failure) << " depth " << held.final_depth_m;
+  EXPECT_LT(held.grasp_slip_rad, 0.5 * M_PI / 180);
+  Isometry3 centre = peg.X_OG_nominal;
+  centre.translation().z() = -p.length_m - 0.5 * p.handle_size_m.z();
+  const PegHoleOutcome pivot = run(centre * along);
+  EXPECT_GT(pivot.grasp_slip_rad, 5.0 * M_PI / 180);  // 24° here, and the peg does not go in
+  EXPECT_FALSE(pivot.success);
+}
+
 TEST(PegHoleTask, OpenLoopJamsOnAOnePointFiveMillimetreErrorAndClosedLoopRecovers) {
   const Fixture f;
   // The hole is perceived 1.5 mm off and 1° tilted: about seven times the clearance.
