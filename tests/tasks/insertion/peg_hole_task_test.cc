@@ -18,6 +18,7 @@
 #include "scenario/scenario.h"
 #include "objects/peg_hole.h"
 #include "objects/peg_params_json.h"
+#include "tasks/common/task_common.h"
 
 namespace kpam2::experiment {
 namespace {
@@ -152,6 +153,30 @@ TEST(PegHoleTask, AShortHandleIsGraspedBehindItsCentreSoTheFingertipsStayOffTheW
   const PegHoleOutcome pivot = run(centre * along);
   EXPECT_GT(pivot.grasp_slip_rad, 5.0 * M_PI / 180);  // 24° here, and the peg does not go in
   EXPECT_FALSE(pivot.success);
+}
+
+// Held by the fingers, each finger starts just clear of the object where the grasp holds it: for
+// a handle wider than the peg (the catalog's pent_18: a 22 mm cylinder handle on an 18 mm
+// pentagon) that is the handle's half-width, not the peg's. (The trial once measured the object
+// before setting its grasp, i.e. with O at G, and so the peg's width over the pads.)
+TEST(PegHoleTask, HeldTheFingersStartClearOfTheHandleWhereTheGraspHoldsIt) {
+  const std::string dir = TestDir("kpam2_peg_hole_task_test");
+  objects::PegParams p;
+  p.name = "pent_18";
+  p.section = objects::Section::kPolygon;
+  p.sides = 5;
+  p.width_m = 0.018;
+  p.length_m = 0.075;
+  p.handle = objects::HandleShape::kCylinder;
+  p.handle_size_m = Vector3(0.022, 0.022, 0.040);
+  const objects::ObjectInstance peg = objects::MakePeg(p, dir);
+  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const double opening = FingerOpeningClearOf(robot, peg, peg.X_OG_nominal.inverse());
+  EXPECT_GE(opening, 0.011 + kFingerClearanceM - 1e-9);
+  EXPECT_LT(opening, 0.011 + kFingerClearanceM + 1e-3);
+  // Pitched 4° about the closing axis's normal, the handle reaches further across the pads.
+  const Isometry3 pitch(Eigen::AngleAxisd(4.0 * M_PI / 180, Vector3::UnitY()));
+  EXPECT_GT(FingerOpeningClearOf(robot, peg, (peg.X_OG_nominal * pitch).inverse()), opening);
 }
 
 TEST(PegHoleTask, OpenLoopJamsOnAOnePointFiveMillimetreErrorAndClosedLoopRecovers) {
