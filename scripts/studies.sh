@@ -115,23 +115,24 @@ study lego_force_limit scenarios/paper/lego_block.json "LEGO closed loop vs forc
 
 for t in wiping peg_hole lego_block usb_port; do
   study "wrist_sensor_noise_$t" "scenarios/paper/$t.json" "$t: closed loop vs wrist sensor noise" \
-    "The closed loop of the paper $t scenario with white noise on the wrist sensor (σ per force axis N, per torque axis N·m, paired) behind a 30 Hz first-order low-pass from the second point on; the first point is the ideal sensor the paper scenarios use." \
+    "The closed loop of the paper $t scenario (the real arm, the grasp held by the fingers) with white noise on the wrist sensor (σ per force axis N, per torque axis N·m, paired): none (an ideal sensor, no sample delay), the ATI Axia80-M20's 0.25 N / 0.01 N·m with a 1 ms sample delay (the paper scenarios'), and 1 N / 0.05 N·m behind a 30 Hz first-order low-pass with the same delay." \
     --methods closed_loop --zip \
-    --vary /wrist_sensor/force_noise_sigma_N=0,0.06,0.3,1 \
-    --vary /wrist_sensor/torque_noise_sigma_Nm=0,0.002,0.01,0.05 \
-    --vary /wrist_sensor/cutoff_hz=0,30,30,30
+    --vary /wrist_sensor/force_noise_sigma_N=0,0.25,1 \
+    --vary /wrist_sensor/torque_noise_sigma_Nm=0,0.01,0.05 \
+    --vary /wrist_sensor/cutoff_hz=0,0,30 \
+    --vary /wrist_sensor/delay_ms=0,1,1
 done
 
 for t in wiping peg_hole lego_block usb_port; do
   study "command_delay_$t" "scenarios/paper/$t.json" "$t: closed loop vs command delay" \
-    "The closed loop of the paper $t scenario with the joint torque commands applied 0 (the paper scenarios' ideal), 1, 2 and 5 ms after they were computed (the control period 1 ms); the agents were tuned without a delay." \
-    --methods closed_loop --vary /actuation/command_delay_ms=0,1,2,5
+    "The closed loop of the paper $t scenario (the real arm, the grasp held by the fingers) with the joint torque commands applied 0, 1 (the paper scenarios') and 2 ms after they were computed (the control period 1 ms); the agents were tuned with 1 ms." \
+    --methods closed_loop --vary /actuation/command_delay_ms=0,1,2
 done
 
 for t in wiping peg_hole lego_block usb_port; do
   study "reflected_inertia_$t" "scenarios/paper/$t.json" "$t: closed loop vs reflected joint inertia" \
-    "The closed loop of the paper $t scenario with the fraction 0 (the paper scenarios' featherweight arm), 0.03, 0.1, 0.3 and 1 of the URDF's reflected rotor inertia (3.38 kg·m² per joint at 1) on every arm joint; the agents were tuned without it." \
-    --methods closed_loop --vary /sim/reflected_inertia_scale=0,0.03,0.1,0.3,1
+    "The closed loop of the paper $t scenario (the real arm, the grasp held by the fingers) with the fraction 0 (no motors), 0.1, 0.3 and 1 (the paper scenarios') of the URDF's reflected rotor inertia (3.38 kg·m² per joint at 1) on every arm joint; the agents were tuned at 1." \
+    --methods closed_loop --vary /sim/reflected_inertia_scale=0,0.1,0.3,1
 done
 
 # The contact solve's convergence (closed loop, the insertion tasks): iterations, contact
@@ -171,5 +172,13 @@ done
   echo "| study | wall time (s) |"
   echo "|---|---|"
   printf '%s\n' "${timing[@]}"
-} > "$out/RUN${only[*]:+.partial}.md"
+} > "$out/RUN.new.md"
+# A partial run's record goes on top of the earlier partial runs' (each names its revision).
+if [ ${#only[@]} -gt 0 ] && [ -s "$out/RUN.partial.md" ]; then
+  { cat "$out/RUN.new.md"; echo; cat "$out/RUN.partial.md"; } > "$out/RUN.partial.md.tmp"
+  mv "$out/RUN.partial.md.tmp" "$out/RUN.partial.md"
+  rm "$out/RUN.new.md"
+else
+  mv "$out/RUN.new.md" "$out/RUN${only[*]:+.partial}.md"
+fi
 cat "$out/RUN${only[*]:+.partial}.md"
