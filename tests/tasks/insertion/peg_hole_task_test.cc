@@ -38,6 +38,11 @@ RunOptions QuietRun(const std::string& name) {
 }
 
 
+// A peg of the catalog (objects/pegs/<name>.json).
+objects::PegParams CatalogPeg(const std::string& name) {
+  return objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", name);
+}
+
 struct Fixture {
   objects::ObjectInstance peg, hole;
   RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
@@ -118,14 +123,9 @@ TEST(PegHoleTask, HeldByTheFingersAPitchedGraspIsSqueezedFlatAndThePegGoesIn) {
 // end): the peg stays put in the hand until it meets the hole, and goes in.
 TEST(PegHoleTask, AShortHandleIsGraspedBehindItsCentreSoTheFingertipsStayOffTheWiderPeg) {
   const std::string dir = TestDir("kpam2_peg_hole_task_test");
-  objects::PegParams p;
-  p.name = "hex_16";
-  p.section = objects::Section::kPolygon;
-  p.sides = 6;
-  p.width_m = 0.016;
-  p.length_m = 0.070;
-  p.handle = objects::HandleShape::kBox;
-  p.handle_size_m = Vector3(0.024, 0.014, 0.030);
+  const objects::PegParams p = CatalogPeg("peg_hex_16");
+  ASSERT_EQ(p.handle, objects::HandleShape::kBox);
+  ASSERT_NEAR(p.handle_size_m.z(), 0.030, 1e-12);
   const objects::ObjectInstance peg = objects::MakePeg(p, dir);
   const objects::ObjectInstance hole = objects::MakeHoleFor(peg, objects::HoleParams{}, dir);
   // The fingertips end 8 mm short of the peg's back face (z = −L in O).
@@ -161,14 +161,9 @@ TEST(PegHoleTask, AShortHandleIsGraspedBehindItsCentreSoTheFingertipsStayOffTheW
 // before setting its grasp, i.e. with O at G, and so the peg's width over the pads.)
 TEST(PegHoleTask, HeldTheFingersStartClearOfTheHandleWhereTheGraspHoldsIt) {
   const std::string dir = TestDir("kpam2_peg_hole_task_test");
-  objects::PegParams p;
-  p.name = "pent_18";
-  p.section = objects::Section::kPolygon;
-  p.sides = 5;
-  p.width_m = 0.018;
-  p.length_m = 0.075;
-  p.handle = objects::HandleShape::kCylinder;
-  p.handle_size_m = Vector3(0.022, 0.022, 0.040);
+  const objects::PegParams p = CatalogPeg("peg_pent_18");
+  ASSERT_EQ(p.handle, objects::HandleShape::kCylinder);
+  ASSERT_NEAR(p.handle_size_m.x(), 0.022, 1e-12);
   const objects::ObjectInstance peg = objects::MakePeg(p, dir);
   const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
   const double opening = FingerOpeningClearOf(robot, peg, peg.X_OG_nominal.inverse());
