@@ -88,7 +88,7 @@ study() {
 }
 
 study peg_hole_clearance scenarios/paper/peg_hole.json "Peg-hole vs hole clearance" \
-  "The paper peg-hole scenario, every method (110 trials per point), the hole's total clearance from 0.1 to 1 mm; 0.2 mm is the paper's (that point's trials.jsonl is the paper run's)." \
+  "The paper peg-hole scenario, every method (110 trials per point), the hole's total clearance from 0.1 to 1 mm; 0.2 mm is the paper's (that point's trials.jsonl is the paper run's). Made at revision da6c433, before the paper scenarios moved to the real arm." \
   --vary /hole/clearance_mm=0.1,0.2,0.5,1.0
 
 # Open loop vs detection noise: task, the paper's open-loop failure rate, the scenario's σ.
@@ -105,7 +105,7 @@ done
 
 for t in wiping peg_hole lego_block usb_port; do
   study "grasp_scale_$t" "scenarios/paper/$t.json" "$t: every method vs grasp perturbation scale" \
-    "The paper $t scenario, every method, its grasp perturbation ranges (every /grasp range) scaled by 0, 0.5, 1 (the paper's) and 2." \
+    "The paper $t scenario, every method, its grasp perturbation ranges (every /grasp range) scaled by 0, 0.5, 1 (the paper's) and 2. Made at revision da6c433, before the paper scenarios moved to the real arm." \
     --vary /grasp=x0,x0.5,x1,x2
 done
 
@@ -129,10 +129,12 @@ for t in wiping peg_hole lego_block usb_port; do
     --methods closed_loop --vary /actuation/command_delay_ms=0,1,2
 done
 
+# Still the featherweight arm's sweep (results/studies holds it from revision da6c433, where the
+# paper scenarios had no rotor inertia); on the real arm it is to become 0, 0.1, 0.3, 1 (issue 17).
 for t in wiping peg_hole lego_block usb_port; do
   study "reflected_inertia_$t" "scenarios/paper/$t.json" "$t: closed loop vs reflected joint inertia" \
-    "The closed loop of the paper $t scenario (the real arm, the grasp held by the fingers) with the fraction 0 (no motors), 0.1, 0.3 and 1 (the paper scenarios') of the URDF's reflected rotor inertia (3.38 kg·m² per joint at 1) on every arm joint; the agents were tuned at 1." \
-    --methods closed_loop --vary /sim/reflected_inertia_scale=0,0.1,0.3,1
+    "The closed loop of the paper $t scenario with the fraction 0 (the paper scenarios' featherweight arm), 0.03, 0.1, 0.3 and 1 of the URDF's reflected rotor inertia (3.38 kg·m² per joint at 1) on every arm joint; the agents were tuned without it. Made at revision da6c433, before the paper scenarios moved to the real arm." \
+    --methods closed_loop --vary /sim/reflected_inertia_scale=0,0.03,0.1,0.3,1
 done
 
 # The contact solve's convergence (closed loop, the insertion tasks): iterations, contact
