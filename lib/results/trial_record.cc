@@ -142,6 +142,7 @@ const std::vector<std::string> kKeys = {"id",
                                         "peak_force_N",
                                         "peak_penetration_mm",
                                         "penetration_flag",
+                                        "free_motion_force_N",
                                         "grasp_settle_mm",
                                         "grasp_settle_deg",
                                         "grasp_slip_mm",
@@ -287,6 +288,7 @@ std::string ToJsonLine(const TrialRecord& r) {
   w.Number("peak_force_N", r.peak_force_N, Unit::kSi, kForceDecimals);
   w.Number("peak_penetration_mm", r.peak_penetration_m, Unit::kMm, kLengthDecimals);
   w.Bool("penetration_flag", r.penetration_flag);
+  if (r.free_motion_force_N) w.Number("free_motion_force_N", *r.free_motion_force_N, Unit::kSi, kForceDecimals);
   if (r.grasp_settle_m) w.Number("grasp_settle_mm", *r.grasp_settle_m, Unit::kMm, kLengthDecimals);
   if (r.grasp_settle_rad) w.Number("grasp_settle_deg", *r.grasp_settle_rad, Unit::kDeg, kAngleDecimals);
   if (r.grasp_slip_m) w.Number("grasp_slip_mm", *r.grasp_slip_m, Unit::kMm, kLengthDecimals);
@@ -380,6 +382,7 @@ TrialRecord FromJsonLine(const std::string& line, const std::string& file, int l
   // Written for grasps held by the fingers only.
   if (j.contains("grasp_settle_mm")) r.grasp_settle_m = in.Number("grasp_settle_mm", Unit::kMm);
   if (j.contains("grasp_settle_deg")) r.grasp_settle_rad = in.Number("grasp_settle_deg", Unit::kDeg);
+  if (j.contains("free_motion_force_N")) r.free_motion_force_N = in.Number("free_motion_force_N", Unit::kSi);
   if (j.contains("grasp_slip_mm")) r.grasp_slip_m = in.Number("grasp_slip_mm", Unit::kMm);
   if (j.contains("grasp_slip_deg")) r.grasp_slip_rad = in.Number("grasp_slip_deg", Unit::kDeg);
   r.sim_time_s = in.Number("sim_time_s", Unit::kSi);

@@ -89,6 +89,11 @@ struct TrialRecord {
   double peak_force_N = 0;        // peak 10 ms mean of the contact force on the peg
   double peak_penetration_m = 0;  // deepest interpenetration in the trial
   bool penetration_flag = false;  // peak penetration above half the clearance
+  // The spurious wrench in free motion: from the closed loop's start to the first tool-side
+  // contact, the largest difference between the force the wrist sensor read (noise, delay, the
+  // arm's own accelerations and all) and the one it read at rest, both in W, where gravity keeps
+  // it (N). Written when the loop started; scoring only.
+  std::optional<double> free_motion_force_N;
   // The held object in the hand, held by the fingers (gripper.hold "fingers"; written only then, a
   // welded one does not move): how far its point at the tool frame G moved and how far it turned
   // from where it was put in the hand (the drawn grasp, or where the pick left it) to the closed

@@ -297,6 +297,7 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
     r.peak_penetration_m = out.peak_penetration_m;
     r.sim_time_s += out.sim_time_s;  // after the pick's, if any
     r.contact_profile = out.contact_profile;
+    if (out.X_GO_start) r.free_motion_force_N = out.free_motion_force_N;  // (the loop started)
     if (c.held_by_fingers && out.X_GO_start) {  // (the loop started)
       r.grasp_settle_m = out.grasp_settle_m;
       r.grasp_settle_rad = out.grasp_settle_rad;

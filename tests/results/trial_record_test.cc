@@ -95,6 +95,19 @@ TEST(TrialRecord, RoundTripsWithinPrecisionAndIsByteStable) {
   EXPECT_NEAR(b.sim_time_s, a.sim_time_s, 0.5e-4);
 }
 
+TEST(TrialRecord, TheFreeMotionWrenchIsWrittenAfterThePenetrationFlagWhenSetAndRoundTrips) {
+  TrialRecord r = SampleRecord();
+  r.free_motion_force_N = 1.23456;
+  const std::string line = ToJsonLine(r);
+  EXPECT_NE(line.find(R"("penetration_flag":false,"free_motion_force_N":1.235,"sim_time_s")"), std::string::npos)
+      << line;
+  const TrialRecord b = FromJsonLine(line, "f", 1);
+  ASSERT_TRUE(b.free_motion_force_N.has_value());
+  EXPECT_NEAR(*b.free_motion_force_N, 1.235, 1e-9);
+  EXPECT_EQ(ToJsonLine(b), line);
+  EXPECT_FALSE(FromJsonLine(ToJsonLine(SampleRecord()), "f", 1).free_motion_force_N.has_value());
+}
+
 TEST(TrialRecord, SuccessHasNullFailureAndNonFiniteNumbersAreNull) {
   TrialRecord r = SampleRecord();
   r.success = true;

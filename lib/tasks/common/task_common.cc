@@ -327,6 +327,9 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   }
   const RobotModel controller_model =
       IdentifyPayload(robot, start.q, F_sum / f_count, start.X_GK, -world.params().gravity_W.z());
+  // Scoring only: the force the wrist read at rest, in W, which gravity keeps fixed in W as the
+  // wrist turns; its difference from a later reading before any contact is the spurious wrench.
+  const Vector3 f_rest_W = sim::MeasureRobotState(world).X_WL[world.sensor_link()].linear() * Linear(F_sum / f_count);
   out.X_GO_start = held >= 0 ? InHand(world, held) : start.X_GO;
   if (held >= 0) {
     const Isometry3 moved = *out.X_GO_start * start.X_GO_put.inverse();  // of the object's point at G, in G
@@ -347,6 +350,7 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
   double done_at = -1;
   const double t_start = world.time_s();
   bool contact_seen = false;
+  bool free_motion = true;  // no tool-side contact yet (scoring only)
   double next_frame_s = 0;
   ContactProfiler profiler;
   // The control period and the command delay in world steps (the scenario checked they are whole).
@@ -408,6 +412,11 @@ ControlLoopResult IdentifyAndRunLoop(sim::World& world, const RobotModel& robot,
       // The net contact force on the tool side (held object and gripper), as the wrist sensor sees it.
       const double contact_N = Linear(world.tool_contact_wrench_W()).norm();
       if (control) profiler.Add(r.time_s, contact_N, r.F_S_S, in.F_K_K);
+      free_motion &= contact_N == 0;
+      if (control && free_motion) {
+        const Vector3 f_W = r.robot.X_WL[world.sensor_link()].linear() * Linear(r.F_S_S);
+        out.free_motion_force_N = std::max(out.free_motion_force_N, (f_W - f_rest_W).norm());
+      }
       window.push_back(contact_N);
       window_sum += contact_N;
       if (window.size() > window_n) {

@@ -127,6 +127,7 @@ struct ControlLoopResult {
   bool done = false;                 // the agent said done
   double peak_force_N = 0;
   double peak_penetration_m = 0;
+  double free_motion_force_N = 0;  // TrialRecord's
   double sim_time_s = 0;
   double physics_wall_s = 0;
   long steps = 0;
@@ -153,6 +154,7 @@ inline void TakeLoopResult(const ControlLoopResult& run, TrialOutcome* out) {
   out->last_phase = run.last_phase;
   out->peak_force_N = run.peak_force_N;
   out->peak_penetration_m = run.peak_penetration_m;
+  out->free_motion_force_N = run.free_motion_force_N;
   out->physics_wall_s = run.physics_wall_s;
   out->steps = run.steps;
   out->sim_time_s = run.sim_time_s;

@@ -83,6 +83,7 @@ struct TrialOutcome {
   std::string detail;
   double peak_force_N = 0;
   double peak_penetration_m = 0;
+  double free_motion_force_N = 0;  // TrialRecord's (when the loop started)
   double sim_time_s = 0;
   std::string last_phase;
   Isometry3 X_GK_used = Isometry3::Identity();  // the held keypoint estimate the method acted on

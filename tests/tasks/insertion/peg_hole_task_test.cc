@@ -90,6 +90,30 @@ TEST(PegHoleTask, WithPerfectPerceptionBothMethodsInsert) {
   EXPECT_LT(a.final_lateral_m, 0.0002);  // inside a 0.2 mm-clearance hole
 }
 
+// The spurious wrench in free motion (the record's free_motion_force_N) is what the wrist reads,
+// before the first contact, beyond what it read at rest. With an ideal sensor it is the arm's own
+// accelerations of the gripper and peg: well under 5 N on the way to the hole. White noise of 1 N
+// per axis is in it too, its peak over the free motion's samples several σ.
+TEST(PegHoleTask, TheFreeMotionWrenchIsWhatTheWristReadsBeyondItsRestReadingBeforeAnyContact) {
+  const Fixture f;
+  const auto run = [&](const FtSensorParams& sensor) {
+    PegHoleTrialSetup s = f.Setup(0.55, 0.05, 0.3, Isometry3::Identity());
+    s.sensor = sensor;
+    s.sensor_seed = 11;
+    InsertionAgent closed;
+    return RunPegHoleTrial(f.robot, s, closed);
+  };
+  const PegHoleOutcome ideal = run(FtSensorParams{});
+  EXPECT_TRUE(ideal.success) << ToString(ideal.failure);
+  EXPECT_GT(ideal.free_motion_force_N, 0.0);
+  EXPECT_LT(ideal.free_motion_force_N, 5.0);
+  FtSensorParams noisy;
+  noisy.force_noise_sigma_N = 1.0;
+  const PegHoleOutcome n = run(noisy);
+  EXPECT_GT(n.free_motion_force_N, 2.5);
+  EXPECT_LT(n.free_motion_force_N, 8.0);
+}
+
 // Held by the fingers (40 N each, friction at the pads) instead of welded: a grasp pitched 3° about
 // the jaws' face is squeezed flat by the pads before the loop starts, the detection follows it,
 // and the closed loop inserts the peg with it barely moving in the hand.
