@@ -148,6 +148,7 @@ ParamFields Fields(WipingAgentParams& p) {
       {"max_free_depth_m", &p.max_free_depth_m},
       {"press_ramp_s", &p.press_ramp_s},
       {"press_settle_s", &p.press_settle_s},
+      {"open_press_depth_m", &p.open_press_depth_m},
       {"force_gain", &p.force_gain},
       {"force_correction_max_N", &p.force_correction_max_N},
       {"lateral_force_N", &p.lateral_force_N},

@@ -235,7 +235,8 @@ AgentOutput WipingAgent::StepOpen(const AgentInput& in) {
   const Vector6 zero = Vector6::Zero();
   const Vector3 p0 = X_NK_start_.translation();
   const double y_start = -(p_.pad_half_width_m + p_.start_gap_m), y_wipe = -p_.pad_half_width_m;
-  const double z_press = -p_.press_force_N / p_.stiff_trans;  // the closed loop's force at exact perception
+  // The baseline's own depth, or the one that gives the closed loop's force at exact perception.
+  const double z_press = p_.open_press_depth_m > 0 ? -p_.open_press_depth_m : -p_.press_force_N / p_.stiff_trans;
   // Phase boundaries (s from the start).
   const double t_move = p_.tare_s, t_descend = t_move + MoveDuration(p_);
   const double fast = std::max(0.0, p0.z() - p_.slow_zone_m);

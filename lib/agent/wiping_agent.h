@@ -17,9 +17,10 @@
 // N x to the strip's end keeping both forces; lift off.
 //
 // Open loop (force_feedback = false): the same phases by the clock with the same gains, reading
-// only the time and K's pose at its first step, never the wrench: the pad is commanded to the
-// perceived surface minus press_force_N / stiff_trans (the depth that gives the closed loop's
-// force if perception were exact), with its side on the perceived frame (y = −pad half-width).
+// only the time and K's pose at its first step, never the wrench: the pad is commanded to
+// open_press_depth_m below the perceived surface (by default press_force_N / stiff_trans, the
+// depth that gives the closed loop's force if perception were exact), with its side on the
+// perceived frame (y = −pad half-width).
 #pragma once
 
 #include <deque>
@@ -47,6 +48,9 @@ struct WipingAgentParams {
   double press_force_N = 4.0;          // regulated normal force (N)
   double press_ramp_s = 0.25;          // ramp to it (s)
   double press_settle_s = 0.35;        // pressing before the lateral move (s)
+  // Open loop: the pad is commanded this far below the perceived surface (m), the baseline's own
+  // free parameter; 0: press_force_N / stiff_trans, the closed loop's force at exact perception.
+  double open_press_depth_m = 0;
   double force_gain = 4.0;             // integral gain on the normal-force error (1/s)
   double force_correction_max_N = 3.0; // bound of the integral correction (N)
   double lateral_force_N = 2.5;        // towards the frame while registering and wiping (N)

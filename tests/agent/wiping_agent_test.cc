@@ -57,6 +57,18 @@ TEST(WipingAgent, TheOpenLoopCommandsThePadTheClosedLoopsForceDepthBelowThePerce
   EXPECT_EQ(a.command_N.stiffness[0], p.tangent_rot);
 }
 
+TEST(WipingAgent, TheOpenLoopsOwnPressDepthReplacesTheClosedLoopsForceDepth) {
+  WipingAgentParams p;
+  p.force_feedback = false;
+  p.open_press_depth_m = 0.004;
+  WipingAgent open(p);
+  AgentOutput a;
+  for (int i = 0; i < 20000 && a.phase != "wipe"; ++i) a = open.Step(At(i * 1e-3, Vector3(0, -0.03, 0.03)));
+  ASSERT_EQ(a.phase, "wipe");
+  EXPECT_NEAR(a.command_N.X_WK_ref.translation().z(), -0.004, 1e-12);
+  EXPECT_EQ(a.command_N.stiffness[5], p.stiff_trans);
+}
+
 TEST(WipingAgent, TheClosedLoopPressesWithTheRegulatedForceOnContactThenPushesTowardsTheFrame) {
   WipingAgentParams p;
   WipingAgent agent(p);

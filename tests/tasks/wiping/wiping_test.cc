@@ -184,7 +184,7 @@ TEST(WipingTask, ClosedLoopWipesTheStripWithExactPerception) {
   EXPECT_LT(out.peak_force_N, s.force_limit_N);
 }
 
-TEST(WipingTask, OpenLoopWithTheBoardPerceivedThreeMillimetresHighLosesContactAndTheClosedLoopWipes) {
+TEST(WipingTask, OpenLoopWithTheBoardPerceivedThreeMillimetresHighLosesContactUnlessItPressesDeeperTheClosedLoopWipes) {
   Fixture f;
   const WipingTrialSetup s = f.Setup(Lift(0.003));  // the perceived surface 3 mm above the true one
   // The open loop holds the pad 1.3 mm below the perceived surface, 1.7 mm above the true one:
@@ -202,6 +202,13 @@ TEST(WipingTask, OpenLoopWithTheBoardPerceivedThreeMillimetresHighLosesContactAn
   WipingAgent closed(f.AgentParams(true));
   const WipingOutcome c = RunWipingTrial(f.robot, s, closed);
   EXPECT_TRUE(c.success) << ToString(c.failure) << ": " << c.detail;
+  // Commanded 5 mm below the perceived surface (the baseline's own press depth), the open loop's
+  // pad reaches 2 mm into the true one and stays on it along the strip.
+  WipingAgentParams deep = f.AgentParams(false);
+  deep.open_press_depth_m = 0.005;
+  WipingAgent open_deep(deep);
+  const WipingOutcome d = RunWipingTrial(f.robot, s, open_deep);
+  EXPECT_TRUE(d.success) << ToString(d.failure) << ": " << d.detail;
 }
 
 TEST(WipingTask, OpenLoopWithTheFramePerceivedFourMillimetresOutMissesTheBandAlongIt) {
