@@ -129,12 +129,12 @@ for t in wiping peg_hole lego_block usb_port; do
     --methods closed_loop --vary /actuation/command_delay_ms=0,1,2
 done
 
-# Still the featherweight arm's sweep (results/studies holds it from revision da6c433, where the
-# paper scenarios had no rotor inertia); on the real arm it is to become 0, 0.1, 0.3, 1 (issue 17).
+# What the closed loop owes to the rotors' reflected inertia, on the real arm (issue 17; the
+# featherweight arm's sweep of revision da6c433 was 0, 0.03, 0.1, 0.3, 1 with no command delay).
 for t in wiping peg_hole lego_block usb_port; do
   study "reflected_inertia_$t" "scenarios/paper/$t.json" "$t: closed loop vs reflected joint inertia" \
-    "The closed loop of the paper $t scenario with the fraction 0 (the paper scenarios' featherweight arm), 0.03, 0.1, 0.3 and 1 of the URDF's reflected rotor inertia (3.38 kg·m² per joint at 1) on every arm joint; the agents were tuned without it. Made at revision da6c433, before the paper scenarios moved to the real arm." \
-    --methods closed_loop --vary /sim/reflected_inertia_scale=0,0.03,0.1,0.3,1
+    "The closed loop of the paper $t scenario (the real arm: its 1 ms command delay, the wrist sensor, the grasp held by the fingers) with the fraction 0, 0.1, 0.3 and 1 (the paper scenarios') of the URDF's reflected rotor inertia (3.38 kg·m² per joint at 1) on every arm joint; the agents were tuned with 1." \
+    --methods closed_loop --vary /sim/reflected_inertia_scale=0,0.1,0.3,1
 done
 
 # The contact solve's convergence (closed loop, the insertion tasks): iterations, contact

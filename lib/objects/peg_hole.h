@@ -64,7 +64,7 @@ constexpr double kMinHandleOverlapM = 0.002;  // the handle's footprint overlaps
 constexpr double kRoundDesignClearanceM = 0.0002;  // round sections: circumradius − apothem < this / 4
 constexpr double kNoHandleGraspInsetM = 0.010;     // handle kNone: the grasp centre, in from the back face
 // Box and cylinder handles: this arm's fingertips reach kFingertipsBeyondGraspM beyond G along G's
-// z (planning::GraspPlannerParams::finger_beyond_tool_m), and G is placed on the handle so that
+// z (planning::GripperGeometry::finger_beyond_tool_m), and G is placed on the handle so that
 // they end at least kFingertipsShortOfPegM short of the peg's back face: a handle shorter than
 // 2 × (15 + 8) mm is grasped behind its centre. At the centre of a 30 mm handle the tips sat on
 // the peg's back face, and where the peg is wider than the handle (hex_16) a grasp perturbed

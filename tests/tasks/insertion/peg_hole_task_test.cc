@@ -18,6 +18,8 @@
 #include "scenario/scenario.h"
 #include "objects/peg_hole.h"
 #include "objects/peg_params_json.h"
+#include "planning/grasp_planner.h"
+#include "robot/kinematics.h"
 #include "tasks/common/task_common.h"
 
 namespace kpam2::experiment {
@@ -137,6 +139,30 @@ TEST(PegHoleTask, HeldByTheFingersAPitchedGraspIsSqueezedFlatAndThePegGoesIn) {
   EXPECT_LT((a.X_GK_used.translation() - X_GK_true.translation()).norm(), 2e-4);
   EXPECT_LT(a.grasp_slip_m, 3e-4);
   EXPECT_LT(a.grasp_slip_rad, 0.5 * M_PI / 180);
+}
+
+// The fingertips' reach beyond the tool frame G is written twice, for the objects' nominal grasps
+// (objects::kFingertipsBeyondGraspM) and for the pick's grasp planner
+// (planning::GripperGeometry::finger_beyond_tool_m): both are the arm's URDF, where each
+// finger's collision box ends 15 mm beyond G along G's z. A different gripper fails here.
+TEST(PegHoleTask, TheFingertipReachOfTheGraspsIsTheUrdfsFingers) {
+  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  const auto X_WL = CalcLinkPoses(robot, Isometry3::Identity(), VectorX::Zero(robot.num_positions()));
+  const Isometry3 X_GW = X_WL[robot.LinkIndex(ArmFrames{}.tool_link)].inverse();
+  for (const std::string& joint : ArmFrames{}.finger_joints) {
+    const int finger = robot.ChildLinkOfJoint(joint);
+    double tip_z = -1;
+    for (const Geometry& g : robot.links()[finger].collision) {
+      ASSERT_EQ(g.shape, Geometry::Shape::kBox);
+      for (int corner = 0; corner < 8; ++corner) {
+        const Vector3 c((corner & 1 ? 0.5 : -0.5) * g.size.x(), (corner & 2 ? 0.5 : -0.5) * g.size.y(),
+                        (corner & 4 ? 0.5 : -0.5) * g.size.z());
+        tip_z = std::max(tip_z, (X_GW * X_WL[finger] * g.X_LG * c).z());
+      }
+    }
+    EXPECT_NEAR(tip_z, objects::kFingertipsBeyondGraspM, 1e-9) << joint;
+    EXPECT_NEAR(tip_z, planning::GripperGeometry{}.finger_beyond_tool_m, 1e-9) << joint;
+  }
 }
 
 // A peg wider than its handle (the catalog's hex_16: 16 mm across the flats, a 24 × 14 × 30 mm box
