@@ -92,7 +92,8 @@ struct TrialRecord {
   // The spurious wrench in free motion: from the closed loop's start to the first tool-side
   // contact, the largest difference between the force the wrist sensor read (noise, delay, the
   // arm's own accelerations and all) and the one it read at rest, both in W, where gravity keeps
-  // it (N). Written when the loop started; scoring only.
+  // it (N); a sensor bias, fixed in S, shows in it as far as the wrist turns. Written when the
+  // loop started; scoring only.
   std::optional<double> free_motion_force_N;
   // The held object in the hand, held by the fingers (gripper.hold "fingers"; written only then, a
   // welded one does not move): how far its point at the tool frame G moved and how far it turned
