@@ -15,6 +15,7 @@ add_executable(core_test
   perception/kinematic_tracker_test.cc
   agent/wiping_agent_test.cc
   agent/agent_params_test.cc
+  agent/insertion_agent_test.cc
 )
 target_link_libraries(core_test PRIVATE kpam2_core GTest::gtest_main)
 target_compile_definitions(core_test PRIVATE KPAM2_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -32,6 +32,7 @@ ParamFields Fields(InsertionAgentParams& p) {
       {"stall_window_s", &p.stall_window_s},
       {"stall_distance_m", &p.stall_distance_m},
       {"slide_max_m", &p.slide_max_m},
+      {"dip_seat_m", &p.dip_seat_m},
       {"entry_drop_m", &p.entry_drop_m},
       {"lift_m", &p.lift_m},
       {"lift_time_s", &p.lift_time_s},

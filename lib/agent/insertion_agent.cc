@@ -26,6 +26,24 @@ Vector6 Gains(double rot, double trans) {
 
 }  // namespace
 
+std::pair<int, double> DeepestDipBelowLine(const std::vector<Vector3>& path) {
+  const int n = static_cast<int>(path.size());
+  if (n < 3) return {-1, 0.0};
+  std::vector<double> s(n, 0.0);
+  for (int i = 1; i < n; ++i) s[i] = s[i - 1] + (path[i] - path[i - 1]).head<2>().norm();
+  double ms = 0, mz = 0;
+  for (int i = 0; i < n; ++i) ms += s[i] / n, mz += path[i].z() / n;
+  double sss = 0, ssz = 0;
+  for (int i = 0; i < n; ++i) sss += (s[i] - ms) * (s[i] - ms), ssz += (s[i] - ms) * (path[i].z() - mz);
+  const double slope = sss > 0 ? ssz / sss : 0.0;
+  std::pair<int, double> best{-1, 0.0};
+  for (int i = 0; i < n; ++i) {
+    const double below = mz + slope * (s[i] - ms) - path[i].z();
+    if (below > best.second) best = {i, below};
+  }
+  return best;
+}
+
 const char* InsertionAgent::ToString(Phase phase) {
   switch (phase) {
     case Phase::kTare: return "tare";
@@ -105,6 +123,11 @@ void InsertionAgent::AfterSlide(double t, const Isometry3& X_NK, bool ran_away) 
   last_lift_clean_ = false;
   if (probe_ < 0) {
     X_N_seat_ = ran_away ? X_NK_start_ : X_NK;
+    if (ran_away && p_.dip_seat_m > 0) {
+      const auto [i, below] = DeepestDipBelowLine(slide_path_);
+      if (i >= 0 && below >= p_.dip_seat_m) X_N_seat_.translation() = slide_path_[i];
+    }
+    slide_path_.clear();
     X_N_lift_ = X_N_seat_;
     X_N_best_ = X_N_seat_;  // where "back to the deepest probe" goes if every probe runs away
     last_lift_clean_ = true;
@@ -119,6 +142,7 @@ void InsertionAgent::AfterSlide(double t, const Isometry3& X_NK, bool ran_away) 
     }
     if (probe_ >= probes + 1) {  // the deepest probe, re-seated: straighten there anyway
       Enter(Phase::kRotate, t, X_NK);
+      blind_rotate_ = true;
       tilt_now_rad_ = p_.tilt_rad;
       R_adm_ = X_NK.linear();
       tau_filt_N_ = Angular(contact_N_);
@@ -219,6 +243,7 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       K[2] = p_.slide_yaw_stiffness;
       D[5] = p_.force_axis_damping;
       const Vector6 F = Spatial(Vector3::Zero(), p_.lateral_push_N * kLead + Vector3(0, 0, -p_.press_force_N));
+      if (probe_ < 0) slide_path_.push_back(p);
       const bool stalled = Stalled(t, Vector3(p.x(), p.y(), 0), p_.stall_window_s, p_.stall_distance_m);
       const double travelled = (p - X_NK_start_.translation()).head<2>().norm();
       const bool ran_away = travelled > (probe_ < 0 ? p_.slide_max_m : p_.probe_slide_max_m);
@@ -237,7 +262,15 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       X_NK_ref_.translation() = p;
       Vector6 K = Gains(p_.adm_stiffness, 0), D = Gains(p_.damp_rot, p_.slide_damping);
       D[5] = p_.force_axis_damping;
-      const Vector6 F = Spatial(Vector3::Zero(), p_.rotate_lateral_N * kLead + Vector3(0, 0, -p_.rotate_press_N));
+      double lateral = p_.rotate_lateral_N;
+      if (blind_rotate_) {
+        // Nothing dropped in, so no wall takes the lateral push: hold the place laterally instead
+        // of pushing the peg away over the lip.
+        lateral = 0;
+        K[3] = K[4] = p_.anchor_trans;
+        X_NK_ref_.translation().head<2>() = X_NK_start_.translation().head<2>();
+      }
+      const Vector6 F = Spatial(Vector3::Zero(), lateral * kLead + Vector3(0, 0, -p_.rotate_press_N));
       const bool entered = depth + X_NK_start_.translation().z() > p_.entry_depth_m;
       if (entered || (tilt_now_rad_ <= 0 && elapsed > p_.tilt_rad / p_.rotate_rate_rad_s + p_.settle_s)) {
         Enter(Phase::kInsert, t, X_NK);

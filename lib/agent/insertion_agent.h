@@ -9,14 +9,17 @@
 // wrench (upright, then tilted, which identifies the held object's centre of mass); tilt by
 // tilt_rad so that the rim leads and back off behind the perceived hole centre; descend until the
 // contact force rises; slide towards the lead side under a light down force until the rim drops
-// into the opening and stops against the far wall (the seat); lift and re-seat there, and if the
+// into the opening and stops against the far wall (the seat; a slide that crossed the opening
+// without stopping takes the seat where it dipped deepest); lift and re-seat there, and if the
 // rim did not drop, probe around the seat (shifted across, turned about the hole axis); then
 // straighten about the leading contact, the orientation yielding to the contact torque
 // (admittance), and push in with a regulated force, laterally anchored, wiggling while it stalls.
+// Straightening where no probe dropped in holds the place instead of pushing towards the lead.
 #pragma once
 
 #include <deque>
 #include <utility>
+#include <vector>
 
 #include "agent/agent.h"
 
@@ -40,6 +43,10 @@ struct InsertionAgentParams {
   double stall_window_s = 0.25;         // the slide ends when K moved less than stall_distance
   double stall_distance_m = 0.0002;     //     over this window (s, m)
   double slide_max_m = 0.020;           // give up sliding after this distance (m)
+  // A first slide that gave up (it crossed the opening without stopping at a wall) re-seats where
+  // K dipped deepest below the straight line through its path, if by at least this; else where
+  // it began (m). 0: where it began.
+  double dip_seat_m = 0;
   double entry_drop_m = 0.0006;         // rim this far below the first contact: the tilted peg is in (m)
   double lift_m = 0.001;                // probes lift off this much, clearing every contact (m)
   double lift_time_s = 0.3;             // time to lift and move to the next probe (s)
@@ -89,6 +96,11 @@ struct InsertionAgentParams {
   double anchor_trans = 1000;           // lateral stiffness while inserting, about where it entered (N/m)
 };
 
+// Where a path dipped deepest below the least-squares line of its height (z) over the horizontal
+// distance travelled: (index, depth below the line in m); (-1, 0) if no point lies below it or
+// the path has fewer than three points. The agent's seat for a slide that crossed the opening.
+std::pair<int, double> DeepestDipBelowLine(const std::vector<Vector3>& path);
+
 class InsertionAgent final : public Agent {
  public:
   explicit InsertionAgent(InsertionAgentParams params = {}) : p_(params) {}
@@ -137,6 +149,8 @@ class InsertionAgent final : public Agent {
   Isometry3 X_N_seat_ = Isometry3::Identity();  // K where the first slide stopped
   Vector3 anchor_N_ = Vector3::Zero();
   std::deque<std::pair<double, Vector3>> track_;  // (time, K) in the current phase
+  std::vector<Vector3> slide_path_;               // K along the first slide
+  bool blind_rotate_ = false;                     // straightening where nothing dropped in
 };
 
 }  // namespace kpam2

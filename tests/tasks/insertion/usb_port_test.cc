@@ -117,5 +117,37 @@ TEST(UsbPort, TheClosedLoopStaysAtThePortWhenThePortIsPerceivedOff) {
   EXPECT_LT(a.peak_force_N, 20.0);
 }
 
+// The port perceived 9 mm off across the tilt's lead direction: the slide passes beside it and no
+// probe around where it began drops in. The straightening that follows holds the drive where it
+// is, instead of pushing it on over the port's face.
+TEST(UsbPort, WhereNoProbeDropsInTheDriveIsHeldNotPushedAway) {
+  const std::string dir = TestDir("kpam2_usb_port_test");
+  const objects::ObjectInstance plug = objects::MakePeg(
+      objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", "usb_stick_classic", "usb"), dir);
+  objects::HoleParams hp;
+  hp.depth_m = 0.014;
+  const objects::ObjectInstance port = objects::MakeHoleFor(plug, hp, dir);
+  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  experiment::PegHoleTrialSetup s;
+  s.peg = &plug;
+  s.hole = &port;
+  s.X_GO = plug.X_OG_nominal.inverse();
+  s.X_GK_est = s.X_GO * plug.keypoints.at("peg_end");
+  s.X_WH.linear() = Eigen::AngleAxisd(-0.3, Vector3::UnitZ()).toRotationMatrix();
+  s.X_WH.translation() = Vector3(0.58, 0.1, hp.depth_m + hp.base_m);
+  Isometry3 error = Isometry3::Identity();
+  error.translation() = 0.009 * Vector3(-1, 1, 0).normalized();  // across the lead (1, 1, 0)
+  s.X_WH_est = s.X_WH * error;
+  s.success_depth_m = 0.008;
+  s.clearance_m = 0.0002;
+  InsertionAgent closed;
+  const experiment::PegHoleOutcome a = experiment::RunPegHoleTrial(robot, s, closed);
+  EXPECT_FALSE(a.success);
+  EXPECT_EQ(a.last_phase, "insert") << experiment::ToString(a.failure);  // it did straighten
+  // About the 9 mm it was perceived off across (9.2 mm); pushed on along the lead it ended 13.4 mm
+  // from the port.
+  EXPECT_LT(a.final_lateral_m, 0.011) << a.final_lateral_m;
+}
+
 }  // namespace
 }  // namespace kpam2
