@@ -243,7 +243,7 @@ AgentOutput InsertionAgent::Step(const AgentInput& in) {
       K[2] = p_.slide_yaw_stiffness;
       D[5] = p_.force_axis_damping;
       const Vector6 F = Spatial(Vector3::Zero(), p_.lateral_push_N * kLead + Vector3(0, 0, -p_.press_force_N));
-      if (probe_ < 0) slide_path_.push_back(p);
+      if (probe_ < 0 && p_.dip_seat_m > 0) slide_path_.push_back(p);
       const bool stalled = Stalled(t, Vector3(p.x(), p.y(), 0), p_.stall_window_s, p_.stall_distance_m);
       const double travelled = (p - X_NK_start_.translation()).head<2>().norm();
       const bool ran_away = travelled > (probe_ < 0 ? p_.slide_max_m : p_.probe_slide_max_m);

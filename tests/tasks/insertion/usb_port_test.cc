@@ -85,33 +85,45 @@ TEST(UsbPort, PlugsHaveTheStandardShellWhateverTheHousing) {
   }
 }
 
+// A closed-loop trial of a catalog drive into its port (14 mm deep) at (x, y) turned by yaw,
+// the port perceived at X_WH · error. Built in place: the setup points at the plug and the port.
+struct PortTrial {
+  objects::ObjectInstance plug, port;
+  RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
+  experiment::PegHoleTrialSetup s;
+  PortTrial(const std::string& drive, double x, double y, double yaw, const Isometry3& error) {
+    const std::string dir = TestDir("kpam2_usb_port_test");
+    plug = objects::MakePeg(objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", drive, "usb"), dir);
+    objects::HoleParams hp;
+    hp.depth_m = 0.014;
+    port = objects::MakeHoleFor(plug, hp, dir);
+    s.peg = &plug;
+    s.hole = &port;
+    s.X_GO = plug.X_OG_nominal.inverse();
+    s.X_GK_est = s.X_GO * plug.keypoints.at("peg_end");
+    s.X_WH.linear() = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix();
+    s.X_WH.translation() = Vector3(x, y, hp.depth_m + hp.base_m);
+    s.X_WH_est = s.X_WH * error;
+    s.success_depth_m = 0.008;
+    s.clearance_m = 0.0002;
+  }
+  PortTrial(const PortTrial&) = delete;
+  experiment::PegHoleOutcome Run() const {
+    InsertionAgent closed;
+    return experiment::RunPegHoleTrial(robot, s, closed);
+  }
+};
+
 // A keyring drive with a tee housing, its port perceived 1 mm off and 1° tilted (five times the
 // clearance): the closed loop probes, stays at the port's face, and never presses the arm into a
 // force-limit stop. (An earlier agent, when every probe's slide ran away, went to the nominal
 // frame's identity pose — the plug upside down — and swung the arm into a stop above the port.)
 TEST(UsbPort, TheClosedLoopStaysAtThePortWhenThePortIsPerceivedOff) {
-  const std::string dir = TestDir("kpam2_usb_port_test");
-  const objects::ObjectInstance plug = objects::MakePeg(
-      objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", "usb_keyring_tee", "usb"), dir);
-  objects::HoleParams hp;
-  hp.depth_m = 0.014;
-  const objects::ObjectInstance port = objects::MakeHoleFor(plug, hp, dir);
-  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
-  experiment::PegHoleTrialSetup s;
-  s.peg = &plug;
-  s.hole = &port;
-  s.X_GO = plug.X_OG_nominal.inverse();
-  s.X_GK_est = s.X_GO * plug.keypoints.at("peg_end");
-  s.X_WH.linear() = Eigen::AngleAxisd(0.5, Vector3::UnitZ()).toRotationMatrix();
-  s.X_WH.translation() = Vector3(0.56, -0.12, hp.depth_m + hp.base_m);
   Isometry3 error = Isometry3::Identity();
   error.translation() = Vector3(-0.0008, 0.0006, 0);
   error.linear() = Eigen::AngleAxisd(1.0 * M_PI / 180, Vector3::UnitX()).toRotationMatrix();
-  s.X_WH_est = s.X_WH * error;
-  s.success_depth_m = 0.008;
-  s.clearance_m = 0.0002;
-  InsertionAgent closed;
-  const experiment::PegHoleOutcome a = experiment::RunPegHoleTrial(robot, s, closed);
+  const PortTrial t("usb_keyring_tee", 0.56, -0.12, 0.5, error);
+  const experiment::PegHoleOutcome a = t.Run();
   EXPECT_NE(a.failure, experiment::Failure::kForceLimit) << a.detail;
   EXPECT_GT(a.final_depth_m, -0.005) << experiment::ToString(a.failure);  // at the port's face or in it
   EXPECT_LT(a.peak_force_N, 20.0);
@@ -121,27 +133,10 @@ TEST(UsbPort, TheClosedLoopStaysAtThePortWhenThePortIsPerceivedOff) {
 // probe around where it began drops in. The straightening that follows holds the drive where it
 // is, instead of pushing it on over the port's face.
 TEST(UsbPort, WhereNoProbeDropsInTheDriveIsHeldNotPushedAway) {
-  const std::string dir = TestDir("kpam2_usb_port_test");
-  const objects::ObjectInstance plug = objects::MakePeg(
-      objects::LoadCatalogPeg(std::string(KPAM2_SOURCE_DIR) + "/objects", "usb_stick_classic", "usb"), dir);
-  objects::HoleParams hp;
-  hp.depth_m = 0.014;
-  const objects::ObjectInstance port = objects::MakeHoleFor(plug, hp, dir);
-  const RobotModel robot = RobotModel::LoadUrdf(DefaultRobotUrdfPath());
-  experiment::PegHoleTrialSetup s;
-  s.peg = &plug;
-  s.hole = &port;
-  s.X_GO = plug.X_OG_nominal.inverse();
-  s.X_GK_est = s.X_GO * plug.keypoints.at("peg_end");
-  s.X_WH.linear() = Eigen::AngleAxisd(-0.3, Vector3::UnitZ()).toRotationMatrix();
-  s.X_WH.translation() = Vector3(0.58, 0.1, hp.depth_m + hp.base_m);
   Isometry3 error = Isometry3::Identity();
   error.translation() = 0.009 * Vector3(-1, 1, 0).normalized();  // across the lead (1, 1, 0)
-  s.X_WH_est = s.X_WH * error;
-  s.success_depth_m = 0.008;
-  s.clearance_m = 0.0002;
-  InsertionAgent closed;
-  const experiment::PegHoleOutcome a = experiment::RunPegHoleTrial(robot, s, closed);
+  const PortTrial t("usb_stick_classic", 0.58, 0.1, -0.3, error);
+  const experiment::PegHoleOutcome a = t.Run();
   EXPECT_FALSE(a.success);
   EXPECT_EQ(a.last_phase, "insert") << experiment::ToString(a.failure);  // it did straighten
   // About the 9 mm it was perceived off across (9.2 mm); pushed on along the lead it ended 13.4 mm
