@@ -581,14 +581,14 @@ TEST_F(ScenarioTest, MethodParamsOverrideTheAgentsDefaultsAndAreAllResolved) {
       if (n == name) return v;
     return -1.0;
   };
-  EXPECT_EQ(s.methods[0].params.size(), 65u);  // every InsertionAgentParams field
+  EXPECT_EQ(s.methods[0].params.size(), 66u);  // every InsertionAgentParams field
   EXPECT_EQ(value(s.methods[0], "stiff_trans"), 3000);
   EXPECT_EQ(value(s.methods[1], "stiff_trans"), 800);
   EXPECT_EQ(value(s.methods[1], "descend_speed_mps"), 0.005);
   EXPECT_EQ(value(s.methods[1], "target_depth_m"), 0.024);  // a default kept
   const json resolved = json::parse(ResolvedScenarioJson(s));
   EXPECT_EQ(resolved["methods"][1]["params"]["stiff_trans"], 800);
-  EXPECT_EQ(resolved["methods"][0]["params"].size(), 65u);
+  EXPECT_EQ(resolved["methods"][0]["params"].size(), 66u);
   const Scenario b = LoadScenario(Write("results/run/scenario.json", resolved.dump()), objects());
   EXPECT_EQ(b.methods[1].params, s.methods[1].params);
   EXPECT_EQ(ScenarioHash(b), ScenarioHash(s));
