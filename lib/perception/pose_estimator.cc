@@ -29,15 +29,20 @@ PoseKeypointEstimator::PoseKeypointEstimator(const objects::ObjectInstance& t, c
 
 PoseKeypointEstimator::~PoseKeypointEstimator() = default;
 
-std::vector<Isometry3> PoseKeypointEstimator::CameraPoses(const Isometry3& X_WG, const Isometry3& X_GK_detected) const {
+std::vector<Isometry3> HeldObjectCameraPoses(const std::vector<CameraView>& views, double distance_m,
+                                             const Isometry3& X_WG, const Isometry3& X_GK_detected) {
   const Vector3 p_WTarget = 0.5 * (X_WG.translation() + (X_WG * X_GK_detected).translation());
   std::vector<Isometry3> X_WC;
-  for (const CameraView& view : p_.views) {
+  for (const CameraView& view : views) {
     const Vector3 dir(std::cos(view.elevation_rad) * std::cos(view.azimuth_rad),
                       std::cos(view.elevation_rad) * std::sin(view.azimuth_rad), std::sin(view.elevation_rad));
-    X_WC.push_back(render::LookAt(p_WTarget + p_.distance_m * dir, p_WTarget, Vector3::UnitZ()));
+    X_WC.push_back(render::LookAt(p_WTarget + distance_m * dir, p_WTarget, Vector3::UnitZ()));
   }
   return X_WC;
+}
+
+std::vector<Isometry3> PoseKeypointEstimator::CameraPoses(const Isometry3& X_WG, const Isometry3& X_GK_detected) const {
+  return HeldObjectCameraPoses(p_.views, p_.distance_m, X_WG, X_GK_detected);
 }
 
 render::CameraIntrinsics PoseKeypointEstimator::Intrinsics() const {

@@ -61,6 +61,14 @@ struct GraspedPoseEstimate {
   double rmse_m = 0;
 };
 
+// The cameras that look at an object in the hand: one pose X_WC (OpenCV convention, up in the
+// image is W's z) per view, in the order of `views`, each looking from `distance_m` at the middle
+// between the gripper (X_WG, from the robot's kinematics) and the detected keypoint
+// (X_GK_detected) from the view's azimuth and elevation. The pose baseline's (below) and the
+// keypoint methods' in-hand look (start.in_hand_look) are these.
+std::vector<Isometry3> HeldObjectCameraPoses(const std::vector<CameraView>& views, double distance_m,
+                                             const Isometry3& X_WG, const Isometry3& X_GK_detected);
+
 class PoseKeypointEstimator {
  public:
   // `template_instance`: the category's template with its render mesh and `keypoint`.
@@ -68,10 +76,7 @@ class PoseKeypointEstimator {
                         PoseEstimatorParams params);
   ~PoseKeypointEstimator();
 
-  // Where the cameras go: one pose X_WC (OpenCV convention, up in the image is W's z) per
-  // configured view, in the order of params.views, each looking from distance_m at the middle
-  // between the gripper (X_WG, from the robot's kinematics) and the detected keypoint
-  // (X_GK_detected) from the view's azimuth and elevation.
+  // Where the cameras go: HeldObjectCameraPoses of params.views and distance_m.
   std::vector<Isometry3> CameraPoses(const Isometry3& X_WG, const Isometry3& X_GK_detected) const;
   // The intrinsics the views are to be rendered with: width × height px, vertical field of view
   // fov_y_rad.

@@ -25,6 +25,7 @@ enum class Stream : int {
   kPickPerception = 3,  // the pick: the wrist camera's noise and the detector's draws (tasks/common/pick.cc)
   kPadWidth = 4,        // wiping: the pad's width as the keypoint methods detect it (tasks/wiping/)
   kWristSensor = 5,     // the wrist force/torque sensor's noise (DrawTrial → TrialDraws::sensor_seed)
+  kInHandLook = 6,      // the keypoint methods' look at the object in the hand (start.in_hand_look, tasks/trial.cc)
 };
 // The seed of stream `s` of the trial whose seed is `trial_seed`.
 std::uint64_t StreamSeed(std::uint64_t trial_seed, Stream s);

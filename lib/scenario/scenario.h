@@ -112,6 +112,11 @@ struct StartSpec {
   double oracle_outlier_m = 0.01;
   double view_distance_m = 0.30;
   double grip_force_N = 20;         // each finger's closing force in the pick (a force-controlled gripper)
+  // At the closed-loop start the keypoint methods look at the object in the hand again (the pose
+  // baseline's cameras, pose_6dof's views and depth noise; this detector and its noise) and act on
+  // that detection, not on the one taken on the table before the grasp: the grasp and the transfer
+  // may have moved the object in the hand (paper Sec. II-B: external cameras can track keypoints).
+  bool in_hand_look = false;
   std::vector<CameraView> views{CameraView{20.0 * M_PI / 180, 45.0 * M_PI / 180},
                                 CameraView{-110.0 * M_PI / 180, 45.0 * M_PI / 180}};
 };

@@ -127,6 +127,7 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
     q["oracle_noise"]["outlier_probability"] = st.oracle_outlier_probability;
     q["oracle_noise"]["outlier_mm"] = FromSi(st.oracle_outlier_m, Unit::kMm);
     q["grip_force_N"] = st.grip_force_N;
+    if (st.in_hand_look) q["in_hand_look"] = true;  // (only when on: the other resolved files, and hashes, stay)
     q["camera"]["distance_mm"] = FromSi(st.view_distance_m, Unit::kMm);
     q["camera"]["views"] = OJson::array();
     for (const CameraView& v : st.views) {

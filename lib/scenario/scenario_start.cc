@@ -34,7 +34,7 @@ void ReadViews(FieldReader& r, const Json& c, const std::string& ptr, std::vecto
 void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
   if (!root.contains("start")) return;
   const Json& j = root.at("start");
-  if (!r.Object(j, "/start", {"mode", "region", "faces", "detector", "oracle_noise", "camera", "grip_force_N"})) return;
+  if (!r.Object(j, "/start", {"mode", "region", "faces", "detector", "oracle_noise", "camera", "grip_force_N", "in_hand_look"})) return;
   r.String(j, "/start", "mode", true, &st->mode);
   if (st->mode != "grasped" && st->mode != "on_table") {
     r.Error("/start/mode", "expected \"grasped\" or \"on_table\", got \"" + st->mode + "\"");
@@ -80,6 +80,10 @@ void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
     }
   }
   r.Number(j, "/start", "grip_force_N", Unit::kSi, Bounds{1, 100}, &st->grip_force_N);
+  r.Bool(j, "/start", "in_hand_look", &st->in_hand_look);
+  if (st->in_hand_look && st->mode != "on_table") {
+    r.Error("/start/in_hand_look", "expected only with /start/mode \"on_table\": a grasped start's detection error is drawn");
+  }
   if (j.contains("camera")) {
     const Json& c = j.at("camera");
     if (r.Object(c, "/start/camera", {"distance_mm", "views"})) {

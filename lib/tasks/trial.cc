@@ -275,7 +275,12 @@ TrialRecord RunOneTrial(const Scenario& s, const InstanceObjects& inst, const Ro
                                      log_every);
     c.on_step = [log](const sim::World& world, const StepRecord& step) { log->Row(world, step); };
   }
-  if (estimator) c.estimate_grasped = EstimatorOf(estimator, d);
+  if (estimator) {
+    c.estimate_grasped = EstimatorOf(estimator, d);
+  } else if (s.start.mode == "on_table" && s.start.in_hand_look) {
+    c.estimate_grasped = InHandLook(s.pose_6dof, s.start, inst.held.keypoints.at(held_keypoint), task.SymmetryOrder(inst),
+                                    StreamSeed(d.seed, Stream::kInHandLook));
+  }
   try {
     const MethodSpec* spec = nullptr;
     for (const MethodSpec& m : s.methods) spec = m.name == method ? &m : spec;

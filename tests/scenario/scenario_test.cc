@@ -319,6 +319,10 @@ const BadCase kBadCases[] = {
      "standing on their tip"},
     {"grip force out of bounds", R"({"start": {"mode": "on_table", "grip_force_N": 0}})", "/start/grip_force_N",
      "[1, 100]"},
+    {"in-hand look not a bool", R"({"start": {"mode": "on_table", "in_hand_look": "yes"}})", "/start/in_hand_look",
+     "true or false"},
+    {"in-hand look on a grasped start", R"({"start": {"in_hand_look": true}})", "/start/in_hand_look",
+     "only with /start/mode \"on_table\""},
     {"placement list and ranges", R"({"placement": {"x_mm": 500, "list": [{"x_mm": 500, "y_mm": 0}]}})",
      "/placement/x_mm", "not both"},
 };
@@ -544,6 +548,23 @@ TEST_F(ScenarioTest, ResolvedJsonRoundTripsExactly) {
   jb_body.erase("kpam2");
   EXPECT_EQ(ja_body, jb_body);
   EXPECT_EQ(ja["kpam2"]["version"], jb["kpam2"]["version"]);
+}
+
+// start.in_hand_look is read and resolved; off (the default) the resolved file has no key for it,
+// so the resolved files and hashes of the scenarios that do not set it stay as they were.
+TEST_F(ScenarioTest, TheInHandLookIsReadAndResolvedOnlyWhenOn) {
+  json j = Minimal();
+  j.merge_patch(json::parse(R"({"start": {"mode": "on_table"}})"));
+  const Scenario off = LoadScenario(WriteScenario(j), objects());
+  EXPECT_FALSE(off.start.in_hand_look);
+  EXPECT_FALSE(json::parse(ResolvedScenarioJson(off))["start"].contains("in_hand_look"));
+  j.merge_patch(json::parse(R"({"start": {"in_hand_look": true}})"));
+  const Scenario on = LoadScenario(WriteScenario(j), objects());
+  EXPECT_TRUE(on.start.in_hand_look);
+  const std::string resolved = ResolvedScenarioJson(on);
+  EXPECT_EQ(json::parse(resolved)["start"]["in_hand_look"], true);
+  EXPECT_TRUE(LoadScenario(Write("results/run/scenario.json", resolved), objects()).start.in_hand_look);
+  EXPECT_NE(ScenarioHash(on), ScenarioHash(off));
 }
 
 // sim.engine picks the engine (Bullet when absent, and every resolved file says which); the MuJoCo

@@ -17,17 +17,18 @@
 namespace kpam2::experiment {
 
 // What a method's perception of the grasped keypoint returns when it looks at the scene (the pose
-// baseline: images and registration) instead of taking the keypoint detection as it is.
+// baseline: images and registration; the keypoint methods' in-hand look, start.in_hand_look: images
+// and the keypoint detector) instead of taking the keypoint detection as it is.
 struct GraspedEstimate {
   bool ok = false;
-  std::string detail;                      // why there is no estimate
+  std::string detail;                      // why there is no estimate (or why the detection was kept)
   Isometry3 X_GK = Isometry3::Identity();  // the keypoint the method acts on
   double fitness = 0, rmse_m = 0;          // of the registration
   int points = 0;                          // observed points it used
 };
 // Called once with the world at the start configuration of the detection, the grasped object's
 // body (welded or held), the gripper pose from kinematics and the detected keypoint; never sees
-// the truth.
+// the truth (but for the oracle keypoint detector, whose documented role that is).
 using GraspedEstimator = std::function<GraspedEstimate(const sim::World& world, int object_body, const Isometry3& X_WG,
                                                        const Isometry3& X_GK_detected)>;
 

@@ -163,5 +163,56 @@ TEST(Pick, ThePathIsCheckedAgainstThePerceivedFixture) {
   EXPECT_NE(p.detail.find(f.hole.name), std::string::npos) << p.detail;
 }
 
+// The keypoint methods' in-hand look (InHandLook) at a peg welded in the hand where the grasp
+// left it: the pick's estimate was off by 20° and 5 mm (the object turned in the hand); the
+// look's perfect oracle detection replaces it, and of a square's quarter-turn labels the one
+// nearest the pick's estimate is kept. With too few pixels of the peg in view it keeps the
+// pick's estimate and says so.
+TEST(InHandLook, TheDetectionOfTheHeldPegReplacesThePicksEstimate) {
+  const Peg f;
+  sim::World w(f.robot, Isometry3::Identity(), sim::WorldParams{});
+  const int tool = f.robot.LinkIndex(ArmFrames{}.tool_link);
+  Isometry3 X_WG = Isometry3::Identity();  // pointing down, above the hole's side of the table
+  X_WG.linear() = Eigen::AngleAxisd(M_PI, Vector3::UnitX()).toRotationMatrix();
+  X_WG.translation() = Vector3(0.55, 0.0, 0.30);
+  VectorX seed = VectorX::Zero(f.robot.num_positions());
+  seed[1] = 0.5, seed[3] = -1.6, seed[5] = 1.0;
+  const IkResult ik = SolveInverseKinematics(f.robot, Isometry3::Identity(), tool, Isometry3::Identity(), X_WG, seed, 1500);
+  ASSERT_TRUE(ik.converged);
+  w.SetRobotState(ik.q, VectorX::Zero(f.robot.num_positions()));
+  X_WG = CalcLinkPoses(f.robot, Isometry3::Identity(), ik.q)[tool];
+  sim::BodySpec b;
+  b.name = f.peg.name;
+  b.collision = f.peg.collision;
+  b.inertia = f.peg.inertia;
+  const int body = w.AddBody(b);
+  const Isometry3 X_GO = f.peg.X_OG_nominal.inverse();
+  w.AttachBody(body, ArmFrames{}.tool_link, X_GO);
+  const Isometry3 X_OK_peg = f.peg.keypoints.at("peg_end");
+  const Isometry3 X_GK_true = X_GO * X_OK_peg;
+  Isometry3 X_GK_pick = X_GK_true * Isometry3(Eigen::AngleAxisd(20 * M_PI / 180, Vector3::UnitX()));
+  X_GK_pick.translation() += Vector3(0.005, 0, 0);
+  StartSpec start;  // the oracle
+  start.oracle_position_sigma_m = 0;
+  start.oracle_orientation_sigma_rad = 0;
+  const PoseBaselineSpec cameras;
+  const GraspedEstimate e = InHandLook(cameras, start, X_OK_peg, 4, 3)(w, body, X_WG, X_GK_pick);
+  ASSERT_TRUE(e.ok);
+  EXPECT_GT(e.points, 1000) << e.detail;
+  EXPECT_TRUE(e.X_GK.isApprox(X_GK_true, 1e-9)) << e.detail;
+  // The pick's estimate a turn of 80° about the keypoint's z from the truth: the 90° label is nearer.
+  const Isometry3 quarter(Eigen::AngleAxisd(M_PI / 2, Vector3::UnitZ()));
+  const GraspedEstimate turned =
+      InHandLook(cameras, start, X_OK_peg, 4, 3)(w, body, X_WG, X_GK_true * Isometry3(Eigen::AngleAxisd(80 * M_PI / 180, Vector3::UnitZ())));
+  EXPECT_TRUE(turned.X_GK.isApprox(X_GK_true * quarter, 1e-9));
+  // An 8 × 6 px camera sees the peg in fewer than 200 pixels: the pick's estimate stays.
+  PoseBaselineSpec tiny;
+  tiny.width_px = 8, tiny.height_px = 6;
+  const GraspedEstimate kept = InHandLook(tiny, start, X_OK_peg, 4, 3)(w, body, X_WG, X_GK_pick);
+  EXPECT_TRUE(kept.ok);
+  EXPECT_TRUE(kept.X_GK.isApprox(X_GK_pick, 1e-12));
+  EXPECT_NE(kept.detail.find("the pick's estimate kept"), std::string::npos) << kept.detail;
+}
+
 }  // namespace
 }  // namespace kpam2::experiment
