@@ -502,6 +502,10 @@ Scenario LoadScenarioJsonWith(const Json& root, const std::string& path, const s
   bool hole_clean = errors.size() == errors_before_hole;
   internal::ReadStart(r, root, &s.start);
   internal::CheckStartFaces(r, tasks, s.task, s.start);
+  if (s.start.lying_pick == "regrasp" && s.hold.mode != "fingers") {
+    r.Error("/start/lying_pick", "expected \"hold_at_end\" with /gripper/hold \"" + s.hold.mode +
+                                     "\": a welded object cannot be let go to be picked again");
+  }
 
   // The tasks' own blocks: the scenario's task reads its own, a block of another task is an error.
   const size_t errors_before_blocks = errors.size();

@@ -117,6 +117,11 @@ struct StartSpec {
   // that detection, not on the one taken on the table before the grasp: the grasp and the transfer
   // may have moved the object in the hand (paper Sec. II-B: external cameras can track keypoints).
   bool in_hand_look = false;
+  // How an object the detection finds lying is picked: "hold_at_end" (the grasp closes across it at
+  // its end away from the keypoint, a peg's handle, and the transfer swings it upright in the
+  // hand) or "regrasp" (so held, it is stood up on the table and let go, then picked standing;
+  // with gripper.hold "fingers" only).
+  std::string lying_pick = "hold_at_end";
   std::vector<CameraView> views{CameraView{20.0 * M_PI / 180, 45.0 * M_PI / 180},
                                 CameraView{-110.0 * M_PI / 180, 45.0 * M_PI / 180}};
 };

@@ -120,7 +120,10 @@ OJson ResolvedJson(const Scenario& s, bool with_kpam2_block, const PathStyle& pa
     q["region"]["x_mm"] = RangeJson(st.x_m, Unit::kMm);
     q["region"]["y_mm"] = RangeJson(st.y_m, Unit::kMm);
     q["region"]["yaw_deg"] = RangeJson(st.yaw_rad, Unit::kDeg);
-    if (st.faces != std::vector<std::string>{"standing"}) q["faces"] = st.faces;  // (else as before: hashes kept)
+    if (st.faces != std::vector<std::string>{"standing"}) {  // (else as before: hashes kept)
+      q["faces"] = st.faces;
+      q["lying_pick"] = st.lying_pick;
+    }
     q["detector"] = st.detector;
     q["oracle_noise"]["position_sigma_mm"] = FromSi(st.oracle_position_sigma_m, Unit::kMm);
     q["oracle_noise"]["orientation_sigma_deg"] = FromSi(st.oracle_orientation_sigma_rad, Unit::kDeg);

@@ -34,7 +34,7 @@ void ReadViews(FieldReader& r, const Json& c, const std::string& ptr, std::vecto
 void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
   if (!root.contains("start")) return;
   const Json& j = root.at("start");
-  if (!r.Object(j, "/start", {"mode", "region", "faces", "detector", "oracle_noise", "camera", "grip_force_N", "in_hand_look"})) return;
+  if (!r.Object(j, "/start", {"mode", "region", "faces", "detector", "oracle_noise", "camera", "grip_force_N", "in_hand_look", "lying_pick"})) return;
   r.String(j, "/start", "mode", true, &st->mode);
   if (st->mode != "grasped" && st->mode != "on_table") {
     r.Error("/start/mode", "expected \"grasped\" or \"on_table\", got \"" + st->mode + "\"");
@@ -81,6 +81,10 @@ void ReadStart(FieldReader& r, const Json& root, StartSpec* st) {
   }
   r.Number(j, "/start", "grip_force_N", Unit::kSi, Bounds{1, 100}, &st->grip_force_N);
   r.Bool(j, "/start", "in_hand_look", &st->in_hand_look);
+  r.String(j, "/start", "lying_pick", true, &st->lying_pick);
+  if (st->lying_pick != "hold_at_end" && st->lying_pick != "regrasp") {
+    r.Error("/start/lying_pick", "expected \"hold_at_end\" or \"regrasp\", got \"" + st->lying_pick + "\"");
+  }
   if (st->in_hand_look && st->mode != "on_table") {
     r.Error("/start/in_hand_look", "expected only with /start/mode \"on_table\": a grasped start's detection error is drawn");
   }

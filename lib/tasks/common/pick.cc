@@ -29,6 +29,9 @@ constexpr double kPreGraspHeightM = 0.06;   // above the grasp, fingers open
 constexpr double kLiftM = 0.005;           // lifted on friction alone, then held rigidly (tight grasp)
 constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
 constexpr double kTransitClearanceM = 0.002;
+constexpr double kStandUpClearanceM = 0.0015;  // a lying object stood up (Regrasp) is let go this far above the table,
+constexpr int kStandUpTurns = 8;               // turned about its axis by one of these many turns,
+constexpr double kLeaveBackM = 0.10;           // and the hand backs away from it so far before it goes home
 constexpr int kPathSamples = 24;            // collision checks per path segment
 constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
 constexpr int kPickSolverIterations = 200;  // see RunScenarioPick
@@ -157,6 +160,14 @@ double LowestPoint(const objects::ObjectInstance& o, const Isometry3& X_WO) {
   return lo == 1e9 ? 0.0 : lo;
 }
 
+// The planning scene before anything is seen: the table and the fixture where it is perceived.
+std::unique_ptr<sim::World> NewScene(const RobotModel& robot, const PickSetup& s) {
+  auto scene = std::make_unique<sim::World>(robot, Isometry3::Identity(), s.sim);
+  scene->AddBody(TableBody());
+  scene->AddBody(FromInstance(*s.fixture, s.X_WH_est));
+  return scene;
+}
+
 // The pick as named steps on one world (RunPickAndPlace): each step either moves the pick on or
 // ends it with out_.failure and out_.detail set (it returns false).
 class Pick {
@@ -165,7 +176,7 @@ class Pick {
       : robot_(robot),
         s_(s),
         w_(robot, Isometry3::Identity(), s.sim),
-        scene_(robot, Isometry3::Identity(), s.sim),
+        scene_(NewScene(robot, s)),
         tool_(robot.LinkIndex(ArmFrames{}.tool_link)),
         fingers_(FingerJoints(robot)),
         n_(robot.num_positions()),
@@ -173,8 +184,6 @@ class Pick {
     w_.AddBody(TableBody());
     w_.AddBody(FromInstance(*s.fixture, s.X_WH));
     object_ = w_.AddBody(FromInstance(*s.object, s.X_WO_table));
-    scene_.AddBody(TableBody());
-    scene_.AddBody(FromInstance(*s.fixture, s.X_WH_est));
   }
 
   PickOutcome Run() {
@@ -182,7 +191,12 @@ class Pick {
     const double t0 = w_.time_s();
     try {
       for (double t = 0; t < s_.settle_s; t += s_.sim.time_step_s) w_.Step();  // the object settles
-      if (!LookAndDetect() || !Grasp() || !Lift() || !PlanTransfer() || !Transfer()) return out_;
+      if (!LookAndDetect()) return out_;
+      if (Lying() && s_.regrasp_lying && s_.held_by_fingers) {
+        // Stood up first, then picked standing (Regrasp).
+        if (!Grasp() || !Lift() || !Regrasp() || !LookAndDetect()) return out_;
+      }
+      if (!Grasp() || !Lift() || !PlanTransfer() || !Transfer()) return out_;
     } catch (const sim::SimulationDiverged& e) {
       out_.failure = Failure::kSimDiverged;
       out_.detail = e.what();
@@ -217,6 +231,9 @@ class Pick {
     return false;
   }
 
+  // Whether the detection finds the object lying: its keypoint's axis within 45° of horizontal.
+  bool Lying() const { return std::abs(det_.X_WK.linear().col(2).z()) < std::cos(M_PI / 4); }
+
   // Home: the gripper above the pick region, pointing down, position-controlled there.
   bool GoHome() {
     VectorX seed = VectorX::Zero(n_);
@@ -248,7 +265,7 @@ class Pick {
                         std::cos(v.elevation_rad) * std::sin(v.azimuth_rad), std::sin(v.elevation_rad));
       const Isometry3 X_WC_want = render::LookAt(s_.look_at_W + s_.view_distance_m * dir, s_.look_at_W, Vector3::UnitZ());
       const IkResult r = Ik(X_WC_want * s_.camera.X_GC.inverse(), q_home_, robot_);
-      if (!r.converged || !scene_.RobotCollisions(r.q, 0.0).empty()) continue;
+      if (!r.converged || !scene_->RobotCollisions(r.q, 0.0).empty()) continue;
       w_.SetRobotState(r.q, VectorX::Zero(n_));
       const std::vector<DepthView> view = viz::RenderDepthViews(w_, {FkTool(r.q) * s_.camera.X_GC}, intrinsics);
       const std::vector<Vector3> seen = SegmentCloud(view, viz::BodySegmentId(object_), s_.camera.noise, rng_);
@@ -257,7 +274,7 @@ class Pick {
     }
     w_.SetRobotState(q_home_, VectorX::Zero(n_));
     out_.cloud_points = static_cast<int>(cloud_.size());
-    if (!cloud_.empty()) scene_object_ = scene_.AddBody(CloudBody(cloud_));
+    if (!cloud_.empty()) scene_object_ = scene_->AddBody(CloudBody(cloud_));
     DetectionInput din;
     din.cloud_W = cloud_;
     din.X_WK_true = w_.BodyPose(object_) * s_.object->keypoints.at(s_.held_keypoint);
@@ -270,7 +287,7 @@ class Pick {
     out_.X_WK_detected = det_.X_WK;
     // The space it may fill, for when it is held (on the table the seen surface is what the
     // approach must clear: the volume, down to the table, would hold the fingers' way in).
-    if (!cloud_.empty()) scene_volume_ = scene_.AddBody(CloudVolumeBody(cloud_, det_.X_WK, &X_W_volume_));
+    if (!cloud_.empty()) scene_volume_ = scene_->AddBody(CloudVolumeBody(cloud_, det_.X_WK, &X_W_volume_));
     // The detection's angle error up to the fit's symmetry (a square's quarter turns are one).
     out_.detection_error_rad = M_PI;
     const int n_sym = std::max(1, s_.symmetry_order);
@@ -288,7 +305,7 @@ class Pick {
   // end away from the keypoint (a peg's handle), one standing at its top.
   bool Grasp() {
     const Vector3 z_K = det_.X_WK.linear().col(2);
-    const bool lying = std::abs(z_K.z()) < std::cos(M_PI / 4);
+    const bool lying = Lying();
     if (lying) {  // its length along its axis, from the cloud
       double lo = 1e9, hi = -1e9;
       for (const Vector3& p : cloud_) lo = std::min(lo, -p.dot(z_K)), hi = std::max(hi, -p.dot(z_K));
@@ -308,7 +325,7 @@ class Pick {
       if (a.converged && b.converged) {
         q_pre = WithFingers(a.q, fingers_, opening);
         q_grasp = WithFingers(b.q, fingers_, opening);
-        const std::string hit = SegmentCollision(scene_, q_pre, q_grasp, {"perceived_object_volume"});
+        const std::string hit = SegmentCollision(*scene_, q_pre, q_grasp, {"perceived_object_volume"});
         if (hit.empty()) break;
         why = "the approach collides: " + hit;
       } else {
@@ -319,6 +336,7 @@ class Pick {
       if (attempt == 0) plan = planning::PlanTopGraspAcross(cloud_, 0.0, plan.X_WG.linear().col(1), s_.gripper);
     }
     if (q_grasp.size() == 0) return Fail(Failure::kGraspFailed, why.empty() ? plan.detail : why);
+    grasp_opening_ = opening;
     MoveJoints(w_, q_home_, q_pre, 1.0, 0.1);
     MoveJoints(w_, q_pre, q_grasp, 0.8, 0.2);
     MoveJoints(w_, q_grasp, WithFingers(q_grasp, fingers_, 0.5 * plan.width_m + 0.001), 0.5, 0.1);
@@ -367,14 +385,14 @@ class Pick {
       w_.AttachBody(object_, ArmFrames{}.tool_link, out_.X_GO);
     // The planning scene's object goes with the hand as the grasp left it (by kinematics: the
     // cloud's frame is W, the volume's the detection's).
-    if (scene_object_ >= 0) scene_.AttachBody(scene_object_, ArmFrames{}.tool_link, X_WG_grasp_.inverse());
-    if (scene_volume_ >= 0) scene_.AttachBody(scene_volume_, ArmFrames{}.tool_link, X_WG_grasp_.inverse() * X_W_volume_);
+    if (scene_object_ >= 0) scene_->AttachBody(scene_object_, ArmFrames{}.tool_link, X_WG_grasp_.inverse());
+    if (scene_volume_ >= 0) scene_->AttachBody(scene_volume_, ArmFrames{}.tool_link, X_WG_grasp_.inverse() * X_W_volume_);
     if (!s_.held_by_fingers) w_.SetJointModes(std::vector<JointMode>(n_, JointMode::kPosition));  // fingers hold where they closed
     return true;
   }
 
   // The kPAM target: the perceived keypoint onto the perceived closed-loop start (above the
-  // fixture), its z and x along the start's. For a task with an n-fold symmetric fit the keypoint
+  // fixture), its z and x along the start's (PlanPathTo). For a task with an n-fold symmetric fit the keypoint
   // may as well be taken turned by k·360°/n about its z (the same object, relabelled); the turns
   // are ordered by how near their x is to the start's (the first wins a tie below). Each turn's
   // target, arm configurations and collision-checked path (up, across, down); of those that work,
@@ -382,17 +400,30 @@ class Pick {
   // closed loop moves from there), reported (PickOutcome::keypoint_turn_rad) so that the trial
   // starts where the pick ended.
   bool PlanTransfer() {
+    if (!PlanPathTo(s_.X_WK_start_est, false)) return false;
+    out_.keypoint_turn_rad = best_->turn;
+    out_.X_GK_est = out_.X_GK_est * Isometry3(Eigen::AngleAxisd(best_->turn, Vector3::UnitZ()));
+    return true;
+  }
+
+  // The path (best_) that brings the perceived keypoint from the lift to X_WK_goal (its point, z
+  // and x), as PlanTransfer says; `touches_table`: the goal is on the table (Regrasp), so the last
+  // segment's check leaves the table out.
+  bool PlanPathTo(const Isometry3& X_WK_goal, bool touches_table) {
+    static const std::vector<std::string> kNone, kTable{"table"};
+    best_.reset();
     const Isometry3 X_WK_now = X_WG_lifted_ * out_.X_GK_est;
     planning::KpamTargetProblem prob;
     planning::KeypointPointTerm pt;
-    pt.target_W = s_.X_WK_start_est.translation();
+    pt.target_W = X_WK_goal.translation();
     prob.points = {pt};
     planning::KeypointAxisTerm az;
     az.axis_K = Vector3::UnitZ();
-    az.target_W = s_.X_WK_start_est.linear().col(2);
-    const Vector3 x_start = s_.X_WK_start_est.linear().col(0);
+    az.target_W = X_WK_goal.linear().col(2);
+    const Vector3 x_start = X_WK_goal.linear().col(0);
     std::vector<double> turns;
-    const int n_sym = std::max(1, s_.symmetry_order);
+    // (Stood up on the table, any turn about its axis will do: eight are tried.)
+    const int n_sym = touches_table ? kStandUpTurns : std::max(1, s_.symmetry_order);
     const int step = (n_sym + kMaxTurnsTried - 1) / kMaxTurnsTried;  // round fits: a sample of turns
     for (int k = 0; k < n_sym; k += step) turns.push_back(2 * M_PI * k / n_sym);
     const auto misfit = [&](double turn) {
@@ -434,11 +465,9 @@ class Pick {
       c.q_up = WithFingers(up.q, fingers_, out_.finger_q);
       c.q_above = WithFingers(above.q, fingers_, out_.finger_q);
       c.q_target = WithFingers(final_q.q, fingers_, out_.finger_q);
-      std::string hit;
-      for (const auto& [a, b] :
-           {std::pair{q_lifted_, c.q_up}, std::pair{c.q_up, c.q_above}, std::pair{c.q_above, c.q_target}}) {
-        if (hit.empty()) hit = SegmentCollision(scene_, a, b, {});
-      }
+      std::string hit = SegmentCollision(*scene_, q_lifted_, c.q_up, kNone);
+      if (hit.empty()) hit = SegmentCollision(*scene_, c.q_up, c.q_above, kNone);
+      if (hit.empty()) hit = SegmentCollision(*scene_, c.q_above, c.q_target, touches_table ? kTable : kNone);
       if (!hit.empty()) {
         hit_why = hit;
         continue;
@@ -449,10 +478,66 @@ class Pick {
     }
     if (!best_) {
       // A path that collides is the nearer miss: the arm could reach the start, not safely.
-      return Fail(hit_why.empty() ? Failure::kIkFailed : Failure::kCollisionInTransit, hit_why.empty() ? ik_why : hit_why);
+      return Fail(hit_why.empty() ? Failure::kIkFailed : Failure::kCollisionInTransit,
+                  (touches_table ? "standing it up: " : "") + (hit_why.empty() ? ik_why : hit_why));
     }
-    out_.keypoint_turn_rad = best_->turn;
-    out_.X_GK_est = out_.X_GK_est * Isometry3(Eigen::AngleAxisd(best_->turn, Vector3::UnitZ()));
+    return true;
+  }
+
+  // A lying object, held at its end (Grasp, Lift), is stood up on the table where its keypoint
+  // was detected — the keypoint's z along the start's (a peg's tip down), its x kept as level as
+  // it was, kStandUpClearanceM above the table — along a path planned and checked as the
+  // transfer's (PlanPathTo), let go there, and the arm goes home; the object settles, and the
+  // pick begins again from the look on a new planning scene (the cloud held in the old one is
+  // gone). Held at its end, across its axis, an object turns in the pads under the insertion's
+  // contact forces; stood up, it is grasped as a standing pick grasps it.
+  bool Regrasp() {
+    const Vector3 z = s_.X_WK_start_est.linear().col(2);
+    const Matrix3 R_WK_now = (X_WG_lifted_ * out_.X_GK_est).linear();
+    Vector3 x = R_WK_now.col(0) - R_WK_now.col(0).dot(z) * z;
+    if (x.norm() < 1e-3) x = z.unitOrthogonal();
+    x.normalize();
+    Isometry3 X_WK_place = Isometry3::Identity();
+    X_WK_place.linear() << x, z.cross(x), z;
+    X_WK_place.translation() << det_.X_WK.translation().x(), det_.X_WK.translation().y(), kStandUpClearanceM;
+    if (!PlanPathTo(X_WK_place, true)) return false;
+    MoveJoints(w_, q_lifted_, best_->q_up, 0.8, 0.0, s_.grip_force_N, fingers_);
+    MoveJoints(w_, best_->q_up, best_->q_above, 1.5, 0.1, s_.grip_force_N, fingers_);
+    MoveJoints(w_, best_->q_above, best_->q_target, 1.0, 0.3, s_.grip_force_N, fingers_);
+    if (!BothFingersTouch(true)) return Fail(Failure::kObjectDropped, "the object slipped out of the hand as it was stood up");
+    // Let go: the fingers open to the grasp's opening, then the hand goes up and home.
+    const VectorX q_down = w_.q();
+    w_.SetHeldBody(-1);
+    w_.SetJointModes(std::vector<JointMode>(n_, JointMode::kPosition));
+    const VectorX q_open = WithFingers(q_down, fingers_, grasp_opening_);
+    MoveJoints(w_, q_down, q_open, 0.4, 0.3);
+    // Back along the approach (G's z, level now) clear of it, then up to the height of home, then
+    // home: a joint-space swing from beside the object would sweep the fingers through it.
+    // (Less far back where the arm cannot reach so far.)
+    IkResult back, high;
+    for (const double d : {kLeaveBackM, 0.6 * kLeaveBackM, 0.3 * kLeaveBackM}) {
+      Isometry3 X_WG_back = FkTool(q_open);
+      X_WG_back.translation() -= d * X_WG_back.linear().col(2);
+      Isometry3 X_WG_high = X_WG_back;
+      X_WG_high.translation().z() = std::max(X_WG_back.translation().z(), FkTool(q_home_).translation().z());
+      back = Ik(X_WG_back, q_open, robot_);
+      high = Ik(X_WG_high, back.q, robot_);
+      if (back.converged && high.converged) break;
+    }
+    if (!back.converged || !high.converged) return Fail(Failure::kIkFailed, "no configuration to leave the stood-up object");
+    const VectorX q_back = WithFingers(back.q, fingers_, grasp_opening_), q_high = WithFingers(high.q, fingers_, grasp_opening_);
+    MoveJoints(w_, q_open, q_back, 0.6, 0.0);
+    MoveJoints(w_, q_back, q_high, 0.8, 0.0);
+    MoveJoints(w_, q_high, q_home_, 1.0, 0.1);
+    for (double t = 0; t < s_.settle_s; t += s_.sim.time_step_s) w_.Step();  // the object settles
+    // The pick from the look again.
+    scene_ = NewScene(robot_, s_);
+    scene_object_ = scene_volume_ = -1;
+    cloud_.clear();
+    extent_ = 0;
+    best_.reset();
+    out_.X_GK_est = Isometry3::Identity();
+    out_.regrasped = true;
     return true;
   }
 
@@ -481,7 +566,7 @@ class Pick {
   const RobotModel& robot_;
   const PickSetup& s_;
   sim::World w_;
-  sim::World scene_;  // the planning scene: what the method perceives (see pick.h)
+  std::unique_ptr<sim::World> scene_;  // the planning scene: what the method perceives (see pick.h)
   int object_ = -1;
   int scene_object_ = -1, scene_volume_ = -1;
   Isometry3 X_W_volume_ = Isometry3::Identity();  // the perceived volume's frame when it was seen
@@ -494,6 +579,7 @@ class Pick {
   std::vector<Vector3> cloud_;   // the object's points seen from the views, in W
   KeypointDetection det_;
   double extent_ = 0;            // a lying object's length along its axis, from the cloud
+  double grasp_opening_ = 0;     // each finger's opening as the grasp approached
   Isometry3 X_WG_grasp_ = Isometry3::Identity(), X_WG_lifted_ = Isometry3::Identity();
   std::optional<Candidate> best_;
 };
@@ -601,6 +687,7 @@ PickOutcome RunScenarioPick(const Scenario& s, const InstanceObjects& inst, cons
   p.camera.noise = s.pose_6dof.noise;
   p.grip_force_N = s.start.grip_force_N;
   p.held_by_fingers = s.hold.mode == "fingers";
+  p.regrasp_lying = s.start.lying_pick == "regrasp";
   // The squeeze of a light part between the fingers needs a converged contact solve: at the
   // trials' 20 iterations a 3 g brick turned by up to 16° in the hand or was pushed out (with
   // 200: under 1.5° over 18 LEGO picks); the solve stops early at the residual threshold.

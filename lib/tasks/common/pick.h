@@ -56,6 +56,9 @@ struct PickSetup {
   // After the lift: held by the fingers with grip_force_N through the transfer (friction decides
   // whether it stays), or welded to the gripper where it came up (gripper.hold "weld").
   bool held_by_fingers = false;
+  // A lying object (as detected) is first stood up on the table and let go, then picked standing
+  // (only when held by the fingers: a welded one cannot be let go); otherwise it is held at its end.
+  bool regrasp_lying = false;
   sim::WorldParams sim;
   std::uint64_t seed = 0;                        // camera noise and the detector's draws
 };
@@ -72,6 +75,7 @@ struct PickOutcome {
   double detection_error_rad = 0;         // their angle, up to the fit's symmetry (symmetry_order)
   int cloud_points = 0;
   double finger_q = 0;                    // each finger's joint position at the start
+  bool regrasped = false;                 // the object was found lying and stood up first (regrasp_lying)
   VectorX q_end;                          // the arm at the closed-loop start
   double sim_time_s = 0;
 };

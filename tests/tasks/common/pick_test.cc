@@ -163,6 +163,33 @@ TEST(Pick, ThePathIsCheckedAgainstThePerceivedFixture) {
   EXPECT_NE(p.detail.find(f.hole.name), std::string::npos) << p.detail;
 }
 
+// A peg lying on its side, with regrasp_lying, is stood up on its tip and let go, then picked as a
+// standing one is: at the start it is held across its top (G's z along its axis, as in
+// AStandingPegIsGraspedAndBroughtAboveItsHole), not across its end.
+TEST(Pick, ALyingPegIsStoodUpAndPickedStanding) {
+  const Peg f;
+  const OracleKeypointDetector oracle(OracleNoise{});
+  PickSetup s = StandingPegPick(f, oracle);
+  s.X_WO_table.linear() = Eigen::AngleAxisd(-0.5, Vector3::UnitZ()).toRotationMatrix() *
+                          Eigen::AngleAxisd(-M_PI / 2, Vector3::UnitY()).toRotationMatrix();
+  s.X_WO_table.translation() = Vector3(0.48, -0.26, 0.02);  // dropped from 2 cm: it lies on a flat
+  s.settle_s = 1.0;
+  s.symmetry_order = 4;  // a square
+  s.held_by_fingers = true;
+  s.regrasp_lying = true;
+  const PickOutcome p = RunPickAndPlace(f.robot, s);
+  ASSERT_TRUE(p.ok) << ToString(p.failure) << ": " << p.detail;
+  EXPECT_TRUE(p.regrasped);
+  const Isometry3 X_OG = p.X_GO.inverse();
+  EXPECT_LT(std::acos(std::min(1.0, X_OG.linear().col(2).z())), 5.0 * M_PI / 180) << X_OG.linear();
+  // Without the regrasp it is held at its end, across its axis.
+  s.regrasp_lying = false;
+  const PickOutcome at_end = RunPickAndPlace(f.robot, s);
+  ASSERT_TRUE(at_end.ok) << ToString(at_end.failure) << ": " << at_end.detail;
+  EXPECT_FALSE(at_end.regrasped);
+  EXPECT_LT(std::abs(at_end.X_GO.inverse().linear().col(2).z()), std::sin(10.0 * M_PI / 180));
+}
+
 // The keypoint methods' in-hand look (InHandLook) at a peg welded in the hand where the grasp
 // left it: the pick's estimate was off by 20° and 5 mm (the object turned in the hand); the
 // look's perfect oracle detection replaces it, and of a square's quarter-turn labels the one
