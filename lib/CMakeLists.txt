@@ -97,6 +97,8 @@ add_library(kpam2_tasks STATIC
   tasks/trial.cc
   tasks/common/task_common.cc
   tasks/common/pick.cc
+  tasks/common/pick_detection.cc
+  tasks/common/pick_scene.cc
   tasks/common/trial_log.cc
   tasks/common/contact_profile.cc
   tasks/insertion/insertion_task.cc

@@ -19,6 +19,7 @@
 #include "render/renderer.h"
 #include "render/thread_context.h"
 #include "tasks/common/pick.h"
+#include "tasks/common/pick_detection.h"
 #include "tasks/common/task_common.h"
 #include "tasks/common/trial_log.h"
 #include "tasks/registry.h"

@@ -8,10 +8,10 @@
 #include <optional>
 
 #include "common/error.h"
-#include "common/profile.h"
-#include "perception/pose_estimator.h"
 #include "control/gripper.h"
 #include "tasks/task.h"
+#include "tasks/common/pick_detection.h"
+#include "tasks/common/pick_scene.h"
 #include "tasks/common/task_common.h"
 #include "objects/peg_hole.h"
 #include "planning/kpam_target.h"
@@ -28,17 +28,12 @@ constexpr double kSettleLying_s = 1.0;      // a lying object may roll onto a fa
 constexpr double kPreGraspHeightM = 0.06;   // above the grasp, fingers open
 constexpr double kLiftM = 0.005;           // lifted on friction alone, then held rigidly (tight grasp)
 constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
-constexpr double kTransitClearanceM = 0.002;
 constexpr double kStandUpClearanceM = 0.0015;  // a lying object stood up (Regrasp) is let go this far above the table,
 constexpr int kStandUpTurns = 8;               // turned about its axis by one of these many turns,
 constexpr double kLeaveBackM = 0.10;           // and the hand backs away from it so far before it goes home
-constexpr int kPathSamples = 24;            // collision checks per path segment
 constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
 constexpr int kPickSolverIterations = 200;  // see RunScenarioPick
 constexpr int kMaxTurnsTried = 8;           // symmetric turns of the keypoint the target tries
-constexpr double kSceneVoxelM = 0.003;      // the perceived object in the planning scene: one sphere per voxel …
-constexpr double kSceneSphereM = 0.0015;    //     of this radius (a point's neighbours overlap)
-constexpr int kMinInHandPoints = 200;       // the in-hand look's, as the pose baseline's registration needs
 
 VectorX WithFingers(VectorX q, const std::vector<int>& fingers, double opening) {
   for (int i : fingers) q[i] = opening;
@@ -77,69 +72,6 @@ void CloseFingers(sim::World& w, const VectorX& q_arm, const std::vector<int>& f
     w.Step();
 
   }
-}
-
-// The first robot–world contact along the joint-space segment, or empty.
-std::string SegmentCollision(sim::World& w, const VectorX& q0, const VectorX& q1, const std::vector<std::string>& ignore) {
-  for (int i = 0; i <= kPathSamples; ++i) {
-    const VectorX q = q0 + (double(i) / kPathSamples) * (q1 - q0);
-    const auto hits = w.RobotCollisions(q, kTransitClearanceM, ignore);
-    if (!hits.empty()) return hits.front().body_a + " against " + hits.front().body_b;
-  }
-  return "";
-}
-
-// The perceived object for the planning scene: a static body of small spheres, one at the mean of
-// the cloud's points in each voxel (in W; ordered by voxel, so the scene is the same every run).
-sim::BodySpec CloudBody(const std::vector<Vector3>& cloud_W) {
-  std::map<std::array<long, 3>, std::pair<Vector3, int>> voxels;
-  for (const Vector3& p : cloud_W) {
-    const std::array<long, 3> key{std::lround(std::floor(p.x() / kSceneVoxelM)), std::lround(std::floor(p.y() / kSceneVoxelM)),
-                                  std::lround(std::floor(p.z() / kSceneVoxelM))};
-    auto& [sum, n] = voxels[key];
-    if (n == 0) sum.setZero();
-    sum += p;
-    ++n;
-  }
-  sim::BodySpec b;
-  b.name = "perceived_object";
-  for (const auto& [key, v] : voxels) {
-    Geometry g;
-    g.shape = Geometry::Shape::kSphere;
-    g.radius = kSceneSphereM;
-    g.X_LG.translation() = v.first / v.second;
-    b.collision.push_back(g);
-  }
-  return b;
-}
-
-// The space the perceived object may fill, for the planning scene once it is held: the upright box
-// around the cloud and the cloud's shadow on the table (each point dropped to z = 0: the camera
-// did not see what is below the object's visible side), turned about z with the detected
-// keypoint's frame (its z when the object lies, its x when it stands). Its frame is X_WB.
-sim::BodySpec CloudVolumeBody(const std::vector<Vector3>& cloud_W, const Isometry3& X_WK, Isometry3* X_WB) {
-  const Vector3 z_K = X_WK.linear().col(2), x_K = X_WK.linear().col(0);
-  Vector3 d = Vector3(z_K.x(), z_K.y(), 0).norm() > 0.5 ? Vector3(z_K.x(), z_K.y(), 0) : Vector3(x_K.x(), x_K.y(), 0);
-  if (d.norm() < 1e-6) d = Vector3::UnitX();
-  X_WB->setIdentity();
-  X_WB->linear() << d.normalized(), Vector3::UnitZ().cross(d.normalized()), Vector3::UnitZ();
-  const Isometry3 X_BW = X_WB->inverse();
-  Vector3 lo = Vector3::Constant(1e9), hi = Vector3::Constant(-1e9);
-  for (const Vector3& p : cloud_W) {
-    for (const Vector3& q : {p, Vector3(p.x(), p.y(), 0.0)}) {
-      const Vector3 q_B = X_BW * q;
-      lo = lo.cwiseMin(q_B), hi = hi.cwiseMax(q_B);
-    }
-  }
-  sim::BodySpec b;
-  b.name = "perceived_object_volume";
-  b.X_WO = *X_WB;
-  Geometry g;
-  g.shape = Geometry::Shape::kBox;
-  g.size = (hi - lo).cwiseMax(Vector3::Constant(1e-4));
-  g.X_LG.translation() = 0.5 * (lo + hi);
-  b.collision.push_back(g);
-  return b;
 }
 
 // The lowest z of the object's collision geometry at X_WO (boxes by their corners; round shapes by
@@ -585,57 +517,6 @@ class Pick {
 };
 
 }  // namespace
-
-std::unique_ptr<KeypointDetector> MakeStartDetector(const StartSpec& start) {
-  if (start.detector == "geometric") return std::make_unique<GeometricPegDetector>();
-  OracleNoise n;
-  n.position_sigma_m = start.oracle_position_sigma_m;
-  n.orientation_sigma_rad = start.oracle_orientation_sigma_rad;
-  n.outlier_probability = start.oracle_outlier_probability;
-  n.outlier_m = start.oracle_outlier_m;
-  return std::make_unique<OracleKeypointDetector>(n);
-}
-
-GraspedEstimator InHandLook(const PoseBaselineSpec& cam, const StartSpec& start, const Isometry3& X_OK_held,
-                            int symmetry_order, std::uint64_t seed) {
-  const int n_sym = std::max(1, symmetry_order);
-  return [X_OK_held, n_sym, seed, cam, start](const sim::World& world, int body, const Isometry3& X_WG,
-                                              const Isometry3& X_GK_pick) {
-    std::optional<ScopedPart> timed(std::in_place, ProfilePart::kRendering);
-    const std::vector<DepthView> views =
-        viz::RenderDepthViews(world, HeldObjectCameraPoses(cam.views, cam.distance_m, X_WG, X_GK_pick),
-                              render::CameraIntrinsics::FromVerticalFov(cam.width_px, cam.height_px, cam.fov_y_rad));
-    timed.emplace(ProfilePart::kPerception);
-    const int segment = world.IsAttached(body) ? viz::RobotLinkSegmentId(world.robot().LinkIndex(world.BodyName(body)))
-                                               : viz::BodySegmentId(body);
-    Rng rng(seed);
-    DetectionInput in;
-    in.cloud_W = SegmentCloud(views, segment, cam.noise, rng);
-    in.X_WK_true = world.BodyPose(body) * X_OK_held;
-    GraspedEstimate e;
-    e.ok = true;
-    e.X_GK = X_GK_pick;
-    e.points = static_cast<int>(in.cloud_W.size());
-    e.fitness = e.rmse_m = std::numeric_limits<double>::quiet_NaN();  // (no registration)
-    if (e.points < kMinInHandPoints) {
-      e.detail = "in-hand look: only " + std::to_string(e.points) + " points of the object in view; the pick's estimate kept";
-      return e;
-    }
-    const KeypointDetection det = MakeStartDetector(start)->Detect(in, rng);
-    if (!det.ok) {
-      e.detail = "in-hand look: no detection (" + det.detail + "); the pick's estimate kept";
-      return e;
-    }
-    const Isometry3 X_GK_seen = X_WG.inverse() * det.X_WK;
-    double best = 1e9;
-    for (int k = 0; k < n_sym; ++k) {
-      const Isometry3 X_GK_k = X_GK_seen * Isometry3(Eigen::AngleAxisd(2 * M_PI * k / n_sym, Vector3::UnitZ()));
-      const double a = Eigen::AngleAxisd((X_GK_pick.inverse() * X_GK_k).linear()).angle();
-      if (a < best) best = a, e.X_GK = X_GK_k;
-    }
-    return e;
-  };
-}
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
   KPAM2_DEMAND(s.object && s.fixture && s.detector, "pick setup without objects or detector");

@@ -13,7 +13,6 @@
 // cloud and its shadow on the table), carried in the hand as the grasp left it, by kinematics.
 #pragma once
 
-#include <memory>
 #include <string>
 
 #include "scenario/draws.h"
@@ -26,7 +25,6 @@
 #include "planning/grasp_planner.h"
 #include "robot/robot_model.h"
 #include "sim/world.h"
-#include "tasks/common/trial_setup.h"
 
 namespace kpam2::experiment {
 
@@ -82,20 +80,6 @@ struct PickOutcome {
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& setup);
 
-// The keypoint methods' look at the object in the hand at the closed-loop start
-// (start.in_hand_look), as a GraspedEstimator: the views of the pose baseline's cameras
-// (HeldObjectCameraPoses of `cameras`' views and distance, its image size and depth noise), the
-// object's points in W, the scenario's keypoint detector (MakeStartDetector(start)) on them —
-// the oracle reads the true keypoint X_WO·X_OK_held, its documented role — and X_GK from the
-// detection and the gripper pose. Of the detection's relabellings by k·360°/symmetry_order about
-// its z the one nearest the pick's estimate is taken, so that the start the pick planned keeps
-// its label. Fewer than 200 points of the object in view, or no detection: the pick's estimate
-// stays (the detail says so). Noise from `seed`.
-GraspedEstimator InHandLook(const PoseBaselineSpec& cameras, const StartSpec& start, const Isometry3& X_OK_held,
-                            int symmetry_order, std::uint64_t seed);
-
-// The scenario's keypoint detector (start.detector, start.oracle_noise).
-std::unique_ptr<KeypointDetector> MakeStartDetector(const StartSpec& start);
 
 // The pick of a scenario's trial that starts on the table (start.mode on_table): the object
 // (inst.held: peg, drive, brick or eraser; `symmetry_order` its fit's, Task::SymmetryOrder) at a pose drawn from the start region on its own stream

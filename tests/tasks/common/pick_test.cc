@@ -9,6 +9,7 @@
 
 #include "tasks/insertion/insertion_task.h"
 #include "tasks/common/pick.h"
+#include "tasks/common/pick_detection.h"
 #include "objects/peg_hole.h"
 #include "perception/keypoint_detector.h"
 #include "perception/wrist_camera.h"
