@@ -361,7 +361,9 @@ class Pick {
     const auto misfit = [&](double turn) {
       return -(X_WK_now.linear() * Eigen::AngleAxisd(turn, Vector3::UnitZ()) * Vector3::UnitX()).dot(x_start);
     };
-    std::stable_sort(turns.begin(), turns.end(), [&](double a, double b) { return misfit(a) < misfit(b); });
+    // (Stood up, the object ends turned by −turn from the goal: the smallest turn first.)
+    const auto order = [&](double turn) { return touches_table ? std::abs(std::remainder(turn, 2 * M_PI)) : misfit(turn); };
+    std::stable_sort(turns.begin(), turns.end(), [&](double a, double b) { return order(a) < order(b); });
     const RobotModel& held = w_.robot();
     q_lifted_ = w_.q();
     const VectorX q_lo = robot_.PositionLower(), q_hi = robot_.PositionUpper();
@@ -407,6 +409,7 @@ class Pick {
       c.margin = 1e9;
       for (int i : arm) c.margin = std::min({c.margin, c.q_target[i] - q_lo[i], q_hi[i] - c.q_target[i]});
       if (!best_ || c.margin > best_->margin) best_ = c;
+      if (touches_table) break;  // (stood up: the nearest turn to the goal's x that works)
     }
     if (!best_) {
       // A path that collides is the nearer miss: the arm could reach the start, not safely.
@@ -417,20 +420,17 @@ class Pick {
   }
 
   // A lying object, held at its end (Grasp, Lift), is stood up on the table where its keypoint
-  // was detected — the keypoint's z along the start's (a peg's tip down), its x kept as level as
-  // it was, kStandUpClearanceM above the table — along a path planned and checked as the
+  // was detected — the keypoint turned as at the closed-loop start (a peg's tip down, its x along
+  // the start's, or the nearest of kStandUpTurns turns about its z whose path is free: the pick
+  // that follows then needs no more turn than a standing object drawn so), kStandUpClearanceM
+  // above the table — along a path planned and checked as the
   // transfer's (PlanPathTo), let go there, and the arm goes home; the object settles, and the
   // pick begins again from the look on a new planning scene (the cloud held in the old one is
   // gone). Held at its end, across its axis, an object turns in the pads under the insertion's
   // contact forces; stood up, it is grasped as a standing pick grasps it.
   bool Regrasp() {
-    const Vector3 z = s_.X_WK_start_est.linear().col(2);
-    const Matrix3 R_WK_now = (X_WG_lifted_ * out_.X_GK_est).linear();
-    Vector3 x = R_WK_now.col(0) - R_WK_now.col(0).dot(z) * z;
-    if (x.norm() < 1e-3) x = z.unitOrthogonal();
-    x.normalize();
     Isometry3 X_WK_place = Isometry3::Identity();
-    X_WK_place.linear() << x, z.cross(x), z;
+    X_WK_place.linear() = s_.X_WK_start_est.linear();
     X_WK_place.translation() << det_.X_WK.translation().x(), det_.X_WK.translation().y(), kStandUpClearanceM;
     if (!PlanPathTo(X_WK_place, true)) return false;
     MoveJoints(w_, q_lifted_, best_->q_up, 0.8, 0.0, s_.grip_force_N, fingers_);
@@ -445,9 +445,9 @@ class Pick {
     MoveJoints(w_, q_down, q_open, 0.4, 0.3);
     // Back along the approach (G's z, level now) clear of it, then up to the height of home, then
     // home: a joint-space swing from beside the object would sweep the fingers through it.
-    // (Less far back where the arm cannot reach so far.)
+    // (Less far back where the arm cannot reach so far; at last straight up.)
     IkResult back, high;
-    for (const double d : {kLeaveBackM, 0.6 * kLeaveBackM, 0.3 * kLeaveBackM}) {
+    for (const double d : {kLeaveBackM, 0.6 * kLeaveBackM, 0.3 * kLeaveBackM, 0.0}) {  // (0: straight up)
       Isometry3 X_WG_back = FkTool(q_open);
       X_WG_back.translation() -= d * X_WG_back.linear().col(2);
       Isometry3 X_WG_high = X_WG_back;
