@@ -409,7 +409,7 @@ class Pick {
       c.margin = 1e9;
       for (int i : arm) c.margin = std::min({c.margin, c.q_target[i] - q_lo[i], q_hi[i] - c.q_target[i]});
       if (!best_ || c.margin > best_->margin) best_ = c;
-      if (touches_table) break;  // (stood up: the nearest turn to the goal's x that works)
+      if (touches_table) break;  // (stood up: the smallest turn that works)
     }
     if (!best_) {
       // A path that collides is the nearer miss: the arm could reach the start, not safely.
