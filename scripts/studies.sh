@@ -152,7 +152,7 @@ for t in peg_hole lego_block usb_port; do
     "The paper $t scenario's closed loop (the real arm, the grasp held by the fingers) with every friction coefficient (robot, objects, fixtures) at 0.7, 1 (the scenarios') and 1.3 times its value: how much the outcome rests on one friction model." \
     --methods closed_loop --vary /sim/friction_scale=0.7,1,1.3
   study "contact_settings_$t" "scenarios/paper/$t.json" "$t: closed loop vs contact persistence and time step" \
-    "The paper $t scenario's closed loop (the real arm, the grasp held by the fingers) with Bullet's persistent contact points off (the scenarios') and on, each at a 1 ms and a 0.5 ms world step (the controller's period 1 ms throughout). Made at revision 0037ad5, before issue 17's grasp fixes (4dc3b1e, 65b1c38): its 1 ms, persistence-off point is not today's results/paper." \
+    "The paper $t scenario's closed loop (the real arm, the grasp held by the fingers) with Bullet's persistent contact points off (the scenarios') and on, each at a 1 ms and a 0.5 ms world step (the controller's period 1 ms throughout); the 1 ms, persistence-off point is the paper scenario as it is (its trials.jsonl, when made at the revision of results/paper, is that run's closed loop)." \
     --methods closed_loop \
     --vary /sim/persistent_contacts=false,true --vary /sim/time_step_s=0.001,0.0005
 done
