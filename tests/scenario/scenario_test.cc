@@ -571,6 +571,20 @@ TEST_F(ScenarioTest, TheInHandLookIsReadAndResolvedOnlyWhenOn) {
   EXPECT_NE(ScenarioHash(on), ScenarioHash(off));
 }
 
+// start.lying_pick is resolved only with a lying face (the standing-only scenarios' resolved files
+// and hashes stay as they were), and survives a reload.
+TEST_F(ScenarioTest, TheLyingPickIsResolvedWithALyingFace) {
+  json j = Minimal();
+  j.merge_patch(json::parse(R"({"start": {"mode": "on_table", "lying_pick": "regrasp"}, "gripper": {"hold": "fingers"}})"));
+  EXPECT_FALSE(json::parse(ResolvedScenarioJson(LoadScenario(WriteScenario(j), objects())))["start"].contains("lying_pick"));
+  j.merge_patch(json::parse(R"({"start": {"faces": ["standing", "lying"]}})"));
+  const Scenario a = LoadScenario(WriteScenario(j), objects());
+  EXPECT_EQ(a.start.lying_pick, "regrasp");
+  const std::string resolved = ResolvedScenarioJson(a);
+  EXPECT_EQ(json::parse(resolved)["start"]["lying_pick"], "regrasp");
+  EXPECT_EQ(LoadScenario(Write("results/run/scenario.json", resolved), objects()).start.lying_pick, "regrasp");
+}
+
 // sim.engine picks the engine (Bullet when absent, and every resolved file says which); the MuJoCo
 // contact model is read in MuJoCo's own units and written back only for a MuJoCo scenario.
 TEST_F(ScenarioTest, TheEngineAndMujocosContactModelAreReadAndResolved) {
