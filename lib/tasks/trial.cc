@@ -146,9 +146,7 @@ GraspedEstimator EstimatorOf(const PoseKeypointEstimator* estimator, const Trial
     const std::vector<DepthView> views =
         viz::RenderDepthViews(world, estimator->CameraPoses(X_WG, X_GK_detected), estimator->Intrinsics());
     timed.emplace(ProfilePart::kPerception);
-    // The object's pixels: a welded object renders as a robot link, a held one as itself.
-    const int segment = world.IsAttached(body) ? viz::RobotLinkSegmentId(world.robot().LinkIndex(world.BodyName(body)))
-                                               : viz::BodySegmentId(body);
+    const int segment = HeldObjectSegmentId(world, body);  // (the object's pixels)
     const GraspedPoseEstimate p = estimator->Estimate(views, segment, X_WG, X_GK_detected, camera_seed);
     GraspedEstimate e;
     e.ok = p.ok;

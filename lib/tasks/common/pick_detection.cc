@@ -19,6 +19,11 @@ constexpr int kMinInHandPoints = 200;  // the in-hand look's, as the pose baseli
 
 }  // namespace
 
+int HeldObjectSegmentId(const sim::World& world, int body) {
+  return world.IsAttached(body) ? viz::RobotLinkSegmentId(world.robot().LinkIndex(world.BodyName(body)))
+                                : viz::BodySegmentId(body);
+}
+
 std::unique_ptr<KeypointDetector> MakeStartDetector(const StartSpec& start) {
   if (start.detector == "geometric") return std::make_unique<GeometricPegDetector>();
   OracleNoise n;
@@ -39,8 +44,7 @@ GraspedEstimator InHandLook(const PoseBaselineSpec& cam, const StartSpec& start,
         viz::RenderDepthViews(world, HeldObjectCameraPoses(cam.views, cam.distance_m, X_WG, X_GK_pick),
                               render::CameraIntrinsics::FromVerticalFov(cam.width_px, cam.height_px, cam.fov_y_rad));
     timed.emplace(ProfilePart::kPerception);
-    const int segment = world.IsAttached(body) ? viz::RobotLinkSegmentId(world.robot().LinkIndex(world.BodyName(body)))
-                                               : viz::BodySegmentId(body);
+    const int segment = HeldObjectSegmentId(world, body);
     Rng rng(seed);
     DetectionInput in;
     in.cloud_W = SegmentCloud(views, segment, cam.noise, rng);

@@ -11,6 +11,10 @@
 
 namespace kpam2::experiment {
 
+// The segment id of a held object's pixels: a welded one renders as a robot link, one held by the
+// fingers as itself (the pose baseline's look and the in-hand look).
+int HeldObjectSegmentId(const sim::World& world, int body);
+
 // The scenario's keypoint detector (start.detector, start.oracle_noise).
 std::unique_ptr<KeypointDetector> MakeStartDetector(const StartSpec& start);
 
