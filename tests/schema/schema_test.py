@@ -281,6 +281,12 @@ BAD = [
     ("sim_iterations_zero", {"sim": {"solver_iterations": 0}}),
     ("sim_iterations_fraction", {"sim": {"solver_iterations": 10.5}}),
     ("sim_residual_large", {"sim": {"solver_residual_threshold": 1.5}}),
+    ("start_unknown_lying_pick", {"start": {"mode": "on_table", "lying_pick": "roll"}}),
+    ("start_in_hand_look_not_bool", {"start": {"mode": "on_table", "in_hand_look": 1}}),
+    ("start_in_hand_look_grasped", {"start": {"mode": "grasped", "in_hand_look": True}}),
+    ("start_in_hand_look_default_mode", {"start": {"in_hand_look": True}}),
+    ("start_regrasp_with_weld", {"start": {"mode": "on_table", "lying_pick": "regrasp"}, "gripper": {"hold": "weld"}}),
+    ("start_regrasp_default_hold", {"start": {"mode": "on_table", "lying_pick": "regrasp"}}),
     ("sim_slop_negative", {"sim": {"contact_slop_mm": -0.001}}),
     ("sim_erp_large", {"sim": {"contact_erp": 1.01}}),
     ("sim_gravity_four", {"sim": {"gravity_mps2": [0, 0, -9.81, 0]}}),
@@ -309,6 +315,9 @@ BAD = [
 # Accepted by both.
 GOOD = [
     ("minimal", {}),
+    ("start_regrasp_and_in_hand_look", {"start": {"mode": "on_table", "faces": ["standing", "lying"], "lying_pick": "regrasp",
+                                                  "in_hand_look": True}, "gripper": {"hold": "fingers"}}),
+    ("start_in_hand_look_off_grasped", {"start": {"mode": "grasped", "in_hand_look": False}}),
     ("mujoco_engine", {"sim": {"engine": "mujoco", "mujoco": {"solref": [0.003, 0.9], "solimp": [0.95, 0.97, 0.002],
                                                           "impratio": 7, "noslip_iterations": 3}}}),
     ("every_key", {
