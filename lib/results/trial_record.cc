@@ -147,6 +147,7 @@ const std::vector<std::string> kKeys = {"id",
                                         "grasp_settle_deg",
                                         "grasp_slip_mm",
                                         "grasp_slip_deg",
+                                        "stood_up",
                                         "sim_time_s",
                                         "coverage",
                                         "contact_profile"};
@@ -293,6 +294,7 @@ std::string ToJsonLine(const TrialRecord& r) {
   if (r.grasp_settle_rad) w.Number("grasp_settle_deg", *r.grasp_settle_rad, Unit::kDeg, kAngleDecimals);
   if (r.grasp_slip_m) w.Number("grasp_slip_mm", *r.grasp_slip_m, Unit::kMm, kLengthDecimals);
   if (r.grasp_slip_rad) w.Number("grasp_slip_deg", *r.grasp_slip_rad, Unit::kDeg, kAngleDecimals);
+  if (r.stood_up) w.Bool("stood_up", *r.stood_up);
   w.Number("sim_time_s", r.sim_time_s, Unit::kSi, kTimeDecimals);
   if (r.coverage) w.Number("coverage", *r.coverage, Unit::kSi, 4);
   if (!r.contact_profile.wrist.empty()) {
@@ -385,6 +387,7 @@ TrialRecord FromJsonLine(const std::string& line, const std::string& file, int l
   if (j.contains("free_motion_force_N")) r.free_motion_force_N = in.Number("free_motion_force_N", Unit::kSi);
   if (j.contains("grasp_slip_mm")) r.grasp_slip_m = in.Number("grasp_slip_mm", Unit::kMm);
   if (j.contains("grasp_slip_deg")) r.grasp_slip_rad = in.Number("grasp_slip_deg", Unit::kDeg);
+  if (j.contains("stood_up")) r.stood_up = in.Bool("stood_up");  // (a pick with lying_pick "regrasp" only)
   r.sim_time_s = in.Number("sim_time_s", Unit::kSi);
   if (j.contains("coverage")) r.coverage = in.Number("coverage", Unit::kSi);
   if (j.contains("contact_profile")) r.contact_profile = in.Profile("contact_profile");

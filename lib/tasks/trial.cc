@@ -183,9 +183,11 @@ void RecordEstimate(const std::optional<GraspedEstimate>& estimate, const Isomet
 std::optional<PickOutcome> PickForTrial(const Scenario& s, const Task& task, const InstanceObjects& inst,
                                         const RobotModel& robot, const Isometry3& X_WH, const Isometry3& X_WH_est,
                                         const Isometry3& X_WK_start_est, const TrialDraws& d, TrialRecord* r) {
+  if (s.start.lying_pick == "regrasp") r->stood_up = false;
   try {
     const PickOutcome pick = RunScenarioPick(s, inst, robot, task.held_keypoint(), task.SymmetryOrder(inst), X_WH,
                                              X_WH_est, X_WK_start_est, d);
+    if (r->stood_up) r->stood_up = pick.regrasped;
     const Isometry3 E = pick.X_WK_true.inverse() * pick.X_WK_detected;
     r->peg_keypoint_error_m = E.translation().norm();
     r->peg_keypoint_error_rad = pick.detection_error_rad;  // (up to the fit's symmetry)

@@ -108,6 +108,23 @@ TEST(TrialRecord, TheFreeMotionWrenchIsWrittenAfterThePenetrationFlagWhenSetAndR
   EXPECT_FALSE(FromJsonLine(ToJsonLine(SampleRecord()), "f", 1).free_motion_force_N.has_value());
 }
 
+TEST(TrialRecord, WhetherALyingObjectWasStoodUpIsWrittenBeforeTheSimTimeWhenSetAndRoundTrips) {
+  for (const bool stood : {true, false}) {
+    TrialRecord r = SampleRecord();
+    r.stood_up = stood;
+    const std::string line = ToJsonLine(r);
+    EXPECT_NE(line.find(std::string(R"("stood_up":)") + (stood ? "true" : "false") + R"(,"sim_time_s")"), std::string::npos)
+        << line;
+    const TrialRecord b = FromJsonLine(line, "f", 1);
+    ASSERT_TRUE(b.stood_up.has_value());
+    EXPECT_EQ(*b.stood_up, stood);
+    EXPECT_EQ(ToJsonLine(b), line);
+  }
+  const std::string plain = ToJsonLine(SampleRecord());
+  EXPECT_EQ(plain.find("stood_up"), std::string::npos);
+  EXPECT_FALSE(FromJsonLine(plain, "f", 1).stood_up.has_value());
+}
+
 TEST(TrialRecord, SuccessHasNullFailureAndNonFiniteNumbersAreNull) {
   TrialRecord r = SampleRecord();
   r.success = true;

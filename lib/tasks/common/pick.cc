@@ -354,16 +354,18 @@ class Pick {
     az.target_W = X_WK_goal.linear().col(2);
     const Vector3 x_start = X_WK_goal.linear().col(0);
     std::vector<double> turns;
-    // (Stood up on the table, any turn about its axis will do: eight are tried.)
-    const int n_sym = touches_table ? kStandUpTurns : std::max(1, s_.symmetry_order);
-    const int step = (n_sym + kMaxTurnsTried - 1) / kMaxTurnsTried;  // round fits: a sample of turns
-    for (int k = 0; k < n_sym; k += step) turns.push_back(2 * M_PI * k / n_sym);
-    const auto misfit = [&](double turn) {
-      return -(X_WK_now.linear() * Eigen::AngleAxisd(turn, Vector3::UnitZ()) * Vector3::UnitX()).dot(x_start);
-    };
-    // (Stood up, the object ends turned by −turn from the goal: the smallest turn first.)
-    const auto order = [&](double turn) { return touches_table ? std::abs(std::remainder(turn, 2 * M_PI)) : misfit(turn); };
-    std::stable_sort(turns.begin(), turns.end(), [&](double a, double b) { return order(a) < order(b); });
+    if (touches_table) {
+      // (Stood up on the table, any turn about its axis will do.)
+      turns = StandUpTurnOrder();
+    } else {
+      const int n_sym = std::max(1, s_.symmetry_order);
+      const int step = (n_sym + kMaxTurnsTried - 1) / kMaxTurnsTried;  // round fits: a sample of turns
+      for (int k = 0; k < n_sym; k += step) turns.push_back(2 * M_PI * k / n_sym);
+      const auto misfit = [&](double turn) {
+        return -(X_WK_now.linear() * Eigen::AngleAxisd(turn, Vector3::UnitZ()) * Vector3::UnitX()).dot(x_start);
+      };
+      std::stable_sort(turns.begin(), turns.end(), [&](double a, double b) { return misfit(a) < misfit(b); });
+    }
     const RobotModel& held = w_.robot();
     q_lifted_ = w_.q();
     const VectorX q_lo = robot_.PositionLower(), q_hi = robot_.PositionUpper();
@@ -469,6 +471,10 @@ class Pick {
     extent_ = 0;
     best_.reset();
     out_.X_GK_est = Isometry3::Identity();
+    // (The second look's detection replaces the first's; should it fail, none is reported.)
+    det_ = KeypointDetection{};
+    out_.X_WK_detected = Isometry3::Identity();
+    out_.detection_error_rad = 0;
     out_.regrasped = true;
     return true;
   }
@@ -517,6 +523,17 @@ class Pick {
 };
 
 }  // namespace
+
+// kStandUpTurns turns in [0, 2π), the smallest first (the object ends turned by −turn from the goal).
+// Not the fit's symmetric turns first (a square's 90° before its 45°): 9 of the lying tuning draws'
+// 20 closed-loop trials failed so, against 8; the standing pick that follows relabels the turn.
+std::vector<double> StandUpTurnOrder() {
+  std::vector<double> turns;
+  for (int k = 0; k < kStandUpTurns; ++k) turns.push_back(2 * M_PI * k / kStandUpTurns);
+  const auto size = [](double turn) { return std::abs(std::remainder(turn, 2 * M_PI)); };
+  std::stable_sort(turns.begin(), turns.end(), [&](double a, double b) { return size(a) < size(b); });
+  return turns;
+}
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& s) {
   KPAM2_DEMAND(s.object && s.fixture && s.detector, "pick setup without objects or detector");

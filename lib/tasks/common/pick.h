@@ -14,6 +14,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "scenario/draws.h"
 #include "scenario/scenario.h"
@@ -79,6 +80,10 @@ struct PickOutcome {
 };
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& setup);
+
+// The turns about its axis (rad, in [0, 2π)) a lying object stood up on the table (start.lying_pick
+// "regrasp") is tried at, in order: the smallest first.
+std::vector<double> StandUpTurnOrder();
 
 
 // The pick of a scenario's trial that starts on the table (start.mode on_table): the object

@@ -191,6 +191,18 @@ TEST(Pick, ALyingPegIsStoodUpAndPickedStanding) {
   EXPECT_LT(std::abs(at_end.X_GO.inverse().linear().col(2).z()), std::sin(10.0 * M_PI / 180));
 }
 
+// A lying object is stood up turned by the smallest of eight turns about its axis whose path is
+// free: the order they are tried in, each once, a turn and its opposite together.
+TEST(Pick, TheStandUpTriesTheSmallestTurnsFirst) {
+  std::vector<long> deg;
+  for (double t : StandUpTurnOrder()) deg.push_back(std::lround(std::remainder(t, 2 * M_PI) * 180 / M_PI));
+  EXPECT_EQ(deg, (std::vector<long>{0, 45, -45, 90, -90, 135, -135, 180}));
+  for (double t : StandUpTurnOrder()) {
+    EXPECT_GE(t, 0.0);
+    EXPECT_LT(t, 2 * M_PI);
+  }
+}
+
 // The keypoint methods' in-hand look (InHandLook) at a peg welded in the hand where the grasp
 // left it: the pick's estimate was off by 20° and 5 mm (the object turned in the hand); the
 // look's perfect oracle detection replaces it, and of a square's quarter-turn labels the one
