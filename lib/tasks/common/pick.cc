@@ -471,7 +471,7 @@ class Pick {
     extent_ = 0;
     best_.reset();
     out_.X_GK_est = Isometry3::Identity();
-    // (The second look's detection replaces the first's; should it fail, none is reported.)
+    // (The second look's detection replaces the first's; should it fail, the first's is not kept.)
     det_ = KeypointDetection{};
     out_.X_WK_detected = Isometry3::Identity();
     out_.detection_error_rad = 0;
