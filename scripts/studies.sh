@@ -108,11 +108,8 @@ for spec in "peg_hole peg 0.95 1" "lego_block lego 0.35 0.5"; do
 done
 
 for t in wiping peg_hole lego_block usb_port; do
-  # (wiping's was made before the paper scenarios moved to the real arm, and not re-made since)
-  made=""
-  [ "$t" = wiping ] && made=" Made at revision da6c433, before the paper scenarios moved to the real arm."
   study "grasp_scale_$t" "scenarios/paper/$t.json" "$t: every method vs grasp perturbation scale" \
-    "The paper $t scenario, every method, its grasp perturbation ranges (every /grasp range) scaled by 0, 0.5, 1 (the paper's) and 2.$made" \
+    "The paper $t scenario, every method, its grasp perturbation ranges (every /grasp range) scaled by 0, 0.5, 1 (the paper's) and 2." \
     --vary /grasp=x0,x0.5,x1,x2
 done
 
