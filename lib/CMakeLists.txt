@@ -13,6 +13,7 @@ add_library(kpam2_core STATIC
   robot/robot_model.cc
   robot/urdf_transmissions.cc
   robot/kinematics.cc
+  robot/ik_branches.cc
   sensing/wrench.cc
   sensing/ft_sensor.cc
   sensing/joint_torque_wrench.cc

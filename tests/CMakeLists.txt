@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(core_test
   robot/robot_model_test.cc
   robot/kinematics_test.cc
+  robot/ik_branches_test.cc
   sensing/wrench_test.cc
   sensing/ft_sensor_test.cc
   common/random_test.cc

@@ -208,6 +208,8 @@ std::optional<PickOutcome> PickForTrial(const Scenario& s, const Task& task, con
   }
   r->success = false;
   r->estimate_error_m = r->estimate_error_rad = kNone;  // no method acted on an estimate
+  // Nor did the task run: nothing was inserted, pressed or pushed into (sim_time_s: the pick's).
+  r->final_depth_m = r->final_lateral_m = r->peak_force_N = r->peak_penetration_m = kNone;
   return std::nullopt;
 }
 

@@ -1,10 +1,7 @@
 #include "tasks/common/pick.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <map>
-#include <cstdio>
 #include <optional>
 
 #include "common/error.h"
@@ -16,7 +13,7 @@
 #include "objects/peg_hole.h"
 #include "planning/kpam_target.h"
 #include "render/renderer.h"
-#include "robot/kinematics.h"
+#include "robot/ik_branches.h"
 #include "sim/robot_io.h"
 #include "viz/depth_views.h"
 #include "viz/world_scene.h"
@@ -30,7 +27,7 @@ constexpr double kLiftM = 0.005;           // lifted on friction alone, then hel
 constexpr double kAboveTargetM = 0.08;      // transfer to above the target, then descend
 constexpr double kStandUpClearanceM = 0.0015;  // a lying object stood up (Regrasp) is let go this far above the table,
 constexpr int kStandUpTurns = 8;               // turned about its axis by one of these many turns,
-constexpr double kLeaveBackM = 0.10;           // and the hand backs away from it so far before it goes home
+constexpr double kLeaveBackM = 0.10, kLeaveUpM = 0.10;  // and the hand backs away so far, and up, before it goes home
 constexpr double kMinFingerQ = 0.0003;      // closed further than this: nothing between the fingers
 constexpr int kPickSolverIterations = 200;  // see RunScenarioPick
 constexpr int kMaxTurnsTried = 8;           // symmetric turns of the keypoint the target tries
@@ -123,25 +120,21 @@ class Pick {
     const double t0 = w_.time_s();
     try {
       for (double t = 0; t < s_.settle_s; t += s_.sim.time_step_s) w_.Step();  // the object settles
-      if (!LookAndDetect()) return out_;
-      if (Lying() && s_.regrasp_lying && s_.held_by_fingers) {
-        // Stood up first, then picked standing (Regrasp).
-        if (!Grasp() || !Lift() || !Regrasp() || !LookAndDetect()) return out_;
-      }
-      if (!Grasp() || !Lift() || !PlanTransfer() || !Transfer()) return out_;
+      // (Found lying and to be stood up first: stood up, then picked standing, Regrasp.)
+      const auto stand_up = [&] { return Grasp() && Lift() && Regrasp() && LookAndDetect(); };
+      out_.ok = LookAndDetect() && (!(Lying() && s_.regrasp_lying && s_.held_by_fingers) || stand_up()) && Grasp() &&
+                Lift() && PlanTransfer() && Transfer();
     } catch (const sim::SimulationDiverged& e) {
       out_.failure = Failure::kSimDiverged;
       out_.detail = e.what();
-      return out_;
     }
-    out_.sim_time_s = w_.time_s() - t0;
-    out_.ok = true;
+    out_.sim_time_s = w_.time_s() - t0;  // (also of a pick that failed)
     return out_;
   }
 
  private:
   IkResult Ik(const Isometry3& X_WG, const VectorX& seed, const RobotModel& m) const {
-    return SolveInverseKinematics(m, Isometry3::Identity(), tool_, Isometry3::Identity(), X_WG, seed, 1500);
+    return SolveInverseKinematicsOverBranches(m, Isometry3::Identity(), tool_, Isometry3::Identity(), X_WG, seed, 1500);
   }
   // Whether the object touches both fingers (the last step's contacts; `pressing`: only points
   // that bore a load, as a held object's contacts persist from step to step).
@@ -446,17 +439,20 @@ class Pick {
     w_.SetJointModes(std::vector<JointMode>(n_, JointMode::kPosition));
     const VectorX q_open = WithFingers(q_down, fingers_, grasp_opening_);
     MoveJoints(w_, q_down, q_open, 0.4, 0.3);
-    // Back along the approach (G's z, level now) clear of it, then up to the height of home, then
-    // home: a joint-space swing from beside the object would sweep the fingers through it.
-    // (Less far back where the arm cannot reach so far; at last straight up.)
+    // Back along the approach (G's z, level now) clear of it, up to home's height (or kLeaveUpM, where
+    // the level hand cannot go so high), then home: a joint-space swing from beside the object would
+    // sweep the fingers through it. (Less far back where the arm cannot reach so far; at last straight up.)
     IkResult back, high;
     for (const double d : {kLeaveBackM, 0.6 * kLeaveBackM, 0.3 * kLeaveBackM, 0.0}) {  // (0: straight up)
       Isometry3 X_WG_back = FkTool(q_open);
       X_WG_back.translation() -= d * X_WG_back.linear().col(2);
-      Isometry3 X_WG_high = X_WG_back;
-      X_WG_high.translation().z() = std::max(X_WG_back.translation().z(), FkTool(q_home_).translation().z());
       back = Ik(X_WG_back, q_open, robot_);
-      high = Ik(X_WG_high, back.q, robot_);
+      for (const double up : {FkTool(q_home_).translation().z() - X_WG_back.translation().z(), kLeaveUpM}) {
+        Isometry3 X_WG_high = X_WG_back;
+        X_WG_high.translation().z() += std::max(0.0, up);
+        high = Ik(X_WG_high, back.q, robot_);
+        if (high.converged) break;
+      }
       if (back.converged && high.converged) break;
     }
     if (!back.converged || !high.converged) return Fail(Failure::kIkFailed, "no configuration to leave the stood-up object");

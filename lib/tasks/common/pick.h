@@ -78,7 +78,7 @@ struct PickOutcome {
   double finger_q = 0;                    // each finger's joint position at the start
   bool regrasped = false;                 // the object was found lying and stood up first (regrasp_lying)
   VectorX q_end;                          // the arm at the closed-loop start
-  double sim_time_s = 0;
+  double sim_time_s = 0;                  // simulated from home to the end (or to the failure)
 };
 
 PickOutcome RunPickAndPlace(const RobotModel& robot, const PickSetup& setup);

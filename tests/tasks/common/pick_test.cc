@@ -245,7 +245,8 @@ TEST(PickRecord, OnlyALyingRegraspScenarioRecordsWhetherTheObjectWasStoodUp) {
 }
 
 // A failed detection (the geometric detector, every look pose out of the arm's reach at 2 m) writes
-// the detection's error and the estimate's as null: there is no detection to be off.
+// the detection's error and the estimate's as null: there is no detection to be off; so are the
+// task's measurements, and the simulated time is the pick's.
 TEST(PickRecord, AFailedDetectionWritesNoDetectionError) {
   const TrialRecord r = OnePickTrial([](nlohmann::json* j) {
     (*j)["start"]["faces"] = {"standing"};
@@ -256,8 +257,14 @@ TEST(PickRecord, AFailedDetectionWritesNoDetectionError) {
   EXPECT_TRUE(std::isnan(r.peg_keypoint_error_m));
   EXPECT_NE(ToJsonLine(r).find("\"peg_keypoint_error_mm\":null,\"peg_keypoint_error_deg\":null"), std::string::npos)
       << ToJsonLine(r);
-  // Nor did a method act on an estimate.
+  // Nor did a method act on an estimate, nor the task run: nothing inserted, no force.
   EXPECT_NE(ToJsonLine(r).find("\"estimate_error_mm\":null,\"estimate_error_deg\":null"), std::string::npos);
+  EXPECT_NE(ToJsonLine(r).find("\"final_depth_mm\":null,\"final_lateral_mm\":null,\"peak_force_N\":null,"
+                               "\"peak_penetration_mm\":null"),
+            std::string::npos)
+      << ToJsonLine(r);
+  // The pick's own time is kept: the object was left to settle for 0.4 s (settle_s) before the look.
+  EXPECT_GT(r.sim_time_s, 0.1);
 }
 
 // A lying object is stood up turned by the smallest of eight turns about its axis whose path is
