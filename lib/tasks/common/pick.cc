@@ -133,8 +133,10 @@ class Pick {
   }
 
  private:
-  IkResult Ik(const Isometry3& X_WG, const VectorX& seed, const RobotModel& m) const {
-    return SolveInverseKinematicsOverBranches(m, Isometry3::Identity(), tool_, Isometry3::Identity(), X_WG, seed, 1500);
+  // From the seed, else from the wrist's other branches (`other_branches`; robot/ik_branches.h).
+  IkResult Ik(const Isometry3& X_WG, const VectorX& seed, const RobotModel& m, bool other_branches = true) const {
+    const auto solve = other_branches ? SolveInverseKinematicsOverBranches : SolveInverseKinematics;
+    return solve(m, Isometry3::Identity(), tool_, Isometry3::Identity(), X_WG, seed, 1500);
   }
   // Whether the object touches both fingers (the last step's contacts; `pressing`: only points
   // that bore a load, as a held object's contacts persist from step to step).
@@ -364,7 +366,9 @@ class Pick {
     const VectorX q_lo = robot_.PositionLower(), q_hi = robot_.PositionUpper();
     const std::vector<int> arm = robot_.ChainPositions(tool_);
     std::string ik_why, hit_why;
-    for (const double turn : turns) {
+    // Every turn on the arm's own branch first (the shortest swing); only where none works, the
+    // wrist's other branches too (a candidate's choice among several is as before).
+    for (int pass = 0; pass < 2 && !best_; ++pass) for (const double turn : turns) {
       prob.X_WK = {X_WK_now * Isometry3(Eigen::AngleAxisd(turn, Vector3::UnitZ()))};
       planning::KeypointAxisTerm ax;
       ax.axis_K = Vector3::UnitX();
@@ -382,9 +386,9 @@ class Pick {
           std::max(X_WG_lifted_.translation().z(), X_WG_target.translation().z()) + kAboveTargetM + extent_;
       Isometry3 X_WG_above = X_WG_target;
       X_WG_above.translation().z() += kAboveTargetM;
-      const IkResult up = Ik(X_WG_up, q_lifted_, held);
-      const IkResult above = Ik(X_WG_above, up.q, held);
-      const IkResult final_q = Ik(X_WG_target, above.q, held);
+      const IkResult up = Ik(X_WG_up, q_lifted_, held, pass == 1);
+      const IkResult above = Ik(X_WG_above, up.q, held, pass == 1);
+      const IkResult final_q = Ik(X_WG_target, above.q, held, pass == 1);
       if (!up.converged || !above.converged || !final_q.converged) {
         ik_why = "no arm configuration for the kPAM target";
         continue;
