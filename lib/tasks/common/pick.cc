@@ -133,8 +133,8 @@ class Pick {
   }
 
  private:
-  // From the seed, else from the wrist's other branches (`other_branches`; robot/ik_branches.h).
-  IkResult Ik(const Isometry3& X_WG, const VectorX& seed, const RobotModel& m, bool other_branches = true) const {
+  // From the seed; `other_branches` (a checked path's only, PlanPathTo): else the wrist's other branches.
+  IkResult Ik(const Isometry3& X_WG, const VectorX& seed, const RobotModel& m, bool other_branches = false) const {
     const auto solve = other_branches ? SolveInverseKinematicsOverBranches : SolveInverseKinematics;
     return solve(m, Isometry3::Identity(), tool_, Isometry3::Identity(), X_WG, seed, 1500);
   }
@@ -366,8 +366,7 @@ class Pick {
     const VectorX q_lo = robot_.PositionLower(), q_hi = robot_.PositionUpper();
     const std::vector<int> arm = robot_.ChainPositions(tool_);
     std::string ik_why, hit_why;
-    // Every turn on the arm's own branch first (the shortest swing); only where none works, the
-    // wrist's other branches too (a candidate's choice among several is as before).
+    // Every turn on the arm's own wrist branch first (the shorter swing), other branches where none works.
     for (int pass = 0; pass < 2 && !best_; ++pass) for (const double turn : turns) {
       prob.X_WK = {X_WK_now * Isometry3(Eigen::AngleAxisd(turn, Vector3::UnitZ()))};
       planning::KeypointAxisTerm ax;
@@ -451,9 +450,10 @@ class Pick {
       Isometry3 X_WG_back = FkTool(q_open);
       X_WG_back.translation() -= d * X_WG_back.linear().col(2);
       back = Ik(X_WG_back, q_open, robot_);
-      for (const double up : {FkTool(q_home_).translation().z() - X_WG_back.translation().z(), kLeaveUpM}) {
+      const double z_back = X_WG_back.translation().z(), z_home = FkTool(q_home_).translation().z();
+      for (const double z : {std::max(z_back, z_home), std::min(std::max(z_back, z_home), z_back + kLeaveUpM)}) {
         Isometry3 X_WG_high = X_WG_back;
-        X_WG_high.translation().z() += std::max(0.0, up);
+        X_WG_high.translation().z() = z;
         high = Ik(X_WG_high, back.q, robot_);
         if (high.converged) break;
       }
