@@ -41,7 +41,13 @@ TEST(IkBranches, TheWristFlipsPutTheHandWhereTheSeedDoes) {
     // Joints 5–7 flipped: the same hand pose. Joint 7 alone turned by π: the hand turned about
     // joint 7's axis, in the same place.
     if (k == 2) EXPECT_LT(PoseDistance(X_WG_k, X_WG), 1e-9) << k;
-    else EXPECT_NEAR((X_WG_k.translation() - X_WG.translation()).norm(), 0.0, 1e-9) << k;
+    else {
+      EXPECT_NEAR((X_WG_k.translation() - X_WG.translation()).norm(), 0.0, 1e-9) << k;
+      // (The tool's z lies along joint 7's axis: the hand turned by π about it.)
+      const Eigen::AngleAxisd turn(X_WG.linear().transpose() * X_WG_k.linear());
+      EXPECT_NEAR(turn.angle(), M_PI, 1e-9) << k;
+      EXPECT_NEAR(std::abs(turn.axis().z()), 1.0, 1e-9) << k;
+    }
   }
 }
 
